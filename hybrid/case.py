@@ -1,0 +1,380 @@
+"""Load and validate a case (TOML file or dict) into a :class:`Case`.
+
+The contract is ``/work/shared/CASE_FORMAT.md`` (v1); the user reference, with every key,
+default, range and the normalised forms the scene builder reads, is ``docs/case-format.md``.
+Everything is checked before :func:`load_case` returns; any violation raises
+:class:`hybrid.errors.CaseError` naming the file, the table, the key and the value.
+Values stay in case units (µm, µs, MPa, m/s, kg/m^3): the scene builder converts.
+"""
+
+import copy
+import dataclasses
+import os
+import tomllib
+
+from hybrid.case_check import (MISSING, Where, as_real, check_keys,
+                               check_polygon, get_bool, get_choice, get_int, get_name,
+                               get_real, get_vec2)
+from hybrid.case_loads import validate_loads
+from hybrid.case_toml import dumps
+from hybrid.errors import CaseError
+
+__all__ = ["Case", "load_case"]
+
+TABLES = ("run", "materials", "bodies", "loads", "contacts", "generators", "wear", "output")
+MATERIAL_MODELS = ("neo-hookean", "linear-elastic", "rigid")
+BODY_MODELS = ("rigid", "meshfree", "fem")
+ELEMENTS = ("P1", "P2", "Q1")
+SHAPES = ("polygon", "rectangle", "disc", "mesh")
+LAWS = ("mohr-coulomb", "czm", "czm-fatigue")
+GENERATOR_KINDS = ("voronoi-matrix", "fourier-debris")
+FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
+SEED_MAX = 2**63 - 1
+SIDES_MAX = 100_000
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    """A validated case, every default filled (see ``docs/case-format.md``).
+
+    Two cases are equal when their contents are (``path``, ``text`` and ``base_dir`` are
+    not compared).
+
+    Attributes
+    ----------
+    path : str
+        The case file, or ``"<dict>"``.
+    text : str
+        The TOML text (a dict input is serialised).
+    base_dir : str
+        Folder relative paths (meshes) are resolved from.
+    run, materials, bodies, loads, contacts, generators, wear, output
+        The normalised tables.
+    """
+
+    path: str = dataclasses.field(compare=False)
+    text: str = dataclasses.field(compare=False, repr=False)
+    base_dir: str = dataclasses.field(compare=False)
+    run: dict
+    materials: dict
+    bodies: list
+    loads: list
+    contacts: list
+    generators: list
+    wear: dict | None
+    output: dict
+
+    def groups(self):
+        """Sorted names of all groups (of bodies and generators)."""
+        return sorted({b["group"] for b in self.bodies} | {g["group"] for g in self.generators})
+
+
+def _run(w, t):
+    check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
+                      "gravity"), required=("duration",))
+    duration = get_real(w, t, "duration", gt=0)
+    dt = t.get("dt", "auto")
+    if dt != "auto":
+        dt = as_real(w, "dt", dt, gt=0, what='"auto" or a number')
+    return {
+        "duration": duration,
+        "dt": dt,
+        "dt_safety": get_real(w, t, "dt_safety", 0.5, gt=0, le=1),
+        "output_interval": get_real(w, t, "output_interval", duration / 100, gt=0),
+        "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
+        "periodic_x": get_real(w, t, "periodic_x", None, gt=0),
+        "gravity": get_vec2(w, t, "gravity", (0.0, 0.0)),
+    }
+
+
+def _material(w, t):
+    check_keys(w, t, ("model", "E", "nu", "density", "damping"), required=("model",))
+    model = get_choice(w, t, "model", MATERIAL_MODELS)
+    if model == "rigid":
+        for key in ("E", "nu"):
+            if key in t:
+                w.fail('unknown key for model "rigid" (a rigid material has only density '
+                       "and damping)", key, t[key])
+        E = nu = None
+    else:
+        E = get_real(w, t, "E", gt=0)
+        nu = get_real(w, t, "nu", gt=-1, lt=0.5)
+    return {"model": model, "E": E, "nu": nu, "density": get_real(w, t, "density", gt=0),
+            "damping": get_real(w, t, "damping", 0.0, ge=0)}
+
+
+def _shape(w, t, model, base_dir):
+    given = [k for k in SHAPES if k in t]
+    if len(given) != 1:
+        w.fail("a body needs exactly one shape among " + ", ".join(SHAPES)
+               + (f" (got {', '.join(given)})" if given else ""),
+               ", ".join(given) if given else None, [t[k] for k in given] if given else MISSING)
+    kind = given[0]
+    value = t[kind]
+    if kind == "polygon":
+        return {"kind": "polygon", "vertices": check_polygon(w, kind, value)}
+    if kind == "rectangle":
+        if not isinstance(value, (list, tuple)) or len(value) != 4:
+            w.fail("must be a list of 4 numbers [x0, y0, x1, y1]", kind, value)
+        b = [as_real(w, kind, v) for v in value]
+        if not (b[2] > b[0] and b[3] > b[1]):
+            w.fail("must satisfy x1 > x0 and y1 > y0", kind, value)
+        return {"kind": "rectangle", "bounds": b}
+    if kind == "disc":
+        dw = w.sub("disc")
+        check_keys(dw, value, ("center", "radius", "sides"), required=("center", "radius"))
+        return {"kind": "disc", "center": list(get_vec2(dw, value, "center")),
+                "radius": get_real(dw, value, "radius", gt=0),
+                "sides": get_int(dw, value, "sides", 64, lo=3, hi=SIDES_MAX)}
+    if model != "fem":
+        w.fail(f'a mesh is for model "fem" only (this body is "{model}")', kind, value)
+    if not isinstance(value, str) or not value:
+        w.fail("must be the path of a mesh file (a string)", kind, value)
+    path = os.path.abspath(os.path.join(base_dir, os.path.expanduser(value)))
+    if not os.path.isfile(path):
+        w.fail(f"mesh file not found (looked for {path})", kind, value)
+    return {"kind": "mesh", "path": path}
+
+
+def _body(w, t, materials, base_dir):
+    check_keys(w, t, ("name", "group", "model", "material", *SHAPES, "element", "node_spacing",
+                      "velocity", "angular_velocity", "fixed", "options"),
+               required=("name", "group", "model", "material", "node_spacing"))
+    name = get_name(w, t, "name", "body name")
+    group = get_name(w, t, "group", "group name")
+    model = get_choice(w, t, "model", BODY_MODELS)
+    material = t["material"]
+    if not isinstance(material, str) or material not in materials:
+        known = ", ".join(materials) or "none defined"
+        w.fail(f"unknown material (materials: {known})", "material", material)
+    if model != "rigid" and materials[material]["model"] == "rigid":
+        w.fail(f'a "{model}" body needs a deformable material, not a rigid one', "material",
+               material)
+    shape = _shape(w, t, model, base_dir)
+    element = None
+    if model == "fem":
+        element = get_choice(w, t, "element", ELEMENTS, "P1")
+        if "element" in t and shape["kind"] not in ("rectangle", "mesh"):
+            w.fail("element is set only with a rectangle or a mesh", "element", t["element"])
+    elif "element" in t:
+        w.fail('element is for model "fem" only', "element", t["element"])
+    if model != "rigid":
+        for key in ("angular_velocity", "fixed"):
+            if key in t:
+                w.fail(f'{key} is for model "rigid" only', key, t[key])
+    options = t.get("options", {})
+    if not isinstance(options, dict):
+        w.fail("must be a table", "options", options)
+    return {
+        "name": name, "group": group, "model": model, "material": material, "shape": shape,
+        "element": element, "node_spacing": get_real(w, t, "node_spacing", gt=0),
+        "velocity": get_vec2(w, t, "velocity", (0.0, 0.0)),
+        "angular_velocity": get_real(w, t, "angular_velocity", 0.0),
+        "fixed": get_bool(w, t, "fixed", False),
+        "options": copy.deepcopy(options),
+    }
+
+
+def _after_break(w, t):
+    check_keys(w, t, ("mu", "damping"))
+    return {"mu": get_real(w, t, "mu", 0.3, ge=0), "damping": get_real(w, t, "damping", 0.0,
+                                                                       ge=0, lt=1)}
+
+
+def _contact(w, t, groups):
+    check_keys(w, t, ("between", "law", "k_n", "k_t", "mu", "damping", "k0", "p_lim",
+                      "delta_res", "p_res", "dD_f", "p_f", "fatigue_mode", "bond_gap",
+                      "after_break"), required=("between", "law"))
+    between = t["between"]
+    if (not isinstance(between, (list, tuple)) or len(between) != 2
+            or not all(isinstance(g, str) for g in between)):
+        w.fail("must be a list of two group names", "between", between)
+    for g in between:
+        if g not in groups:
+            w.fail(f"unknown group {g!r} (groups: {', '.join(sorted(groups)) or 'none'})",
+                   "between", between)
+    law = get_choice(w, t, "law", LAWS)
+    out = {"between": list(between), "law": law}
+    if law == "mohr-coulomb":
+        check_keys(w, t, ("between", "law", "k_n", "k_t", "mu", "damping"))
+        k_n = get_real(w, t, "k_n", gt=0)
+        out.update(k_n=k_n, k_t=get_real(w, t, "k_t", k_n, gt=0), mu=get_real(w, t, "mu", ge=0),
+                   damping=get_real(w, t, "damping", 0.0, ge=0, lt=1))
+        return out
+    check_keys(w, t, ("between", "law", "k0", "p_lim", "delta_res", "p_res", "dD_f", "p_f",
+                      "fatigue_mode", "bond_gap", "after_break"))
+    k0 = get_real(w, t, "k0", gt=0)
+    p_lim = get_real(w, t, "p_lim", gt=0)
+    delta_res = get_real(w, t, "delta_res", gt=0)
+    if not p_lim / k0 < delta_res:
+        w.fail(f"p_lim / k0 = {p_lim / k0:g} µm must be below delta_res = {delta_res:g} µm: "
+               "the traction-separation triangle is invalid (softening would start after "
+               "the bond has already broken)", "p_lim", t["p_lim"])
+    p_res = get_real(w, t, "p_res", 0.0, ge=0)
+    if not p_res < p_lim:
+        w.fail(f"must be < p_lim = {p_lim:g}", "p_res", t["p_res"])
+    if law == "czm-fatigue":
+        dD_f = get_real(w, t, "dD_f", gt=0)
+    else:
+        dD_f = get_real(w, t, "dD_f", 0.0, ge=0)
+        if dD_f != 0:
+            w.fail('must be 0 or absent for law "czm" (use "czm-fatigue" for fatigue)',
+                   "dD_f", t["dD_f"])
+    out.update(k0=k0, p_lim=p_lim, delta_res=delta_res, p_res=p_res, dD_f=dD_f,
+               p_f=get_real(w, t, "p_f", 0.0, ge=0),
+               fatigue_mode=get_choice(w, t, "fatigue_mode", ("magnitude", "tension"),
+                                       "magnitude"),
+               bond_gap=get_real(w, t, "bond_gap", 0.01, ge=0),
+               after_break=_after_break(w.sub("after_break"), t.get("after_break", {})))
+    return out
+
+
+def _generator(w, t):
+    check_keys(w, t, list(t) if isinstance(t, dict) else (), required=("kind", "group"))
+    kind = get_choice(w, t, "kind", GENERATOR_KINDS)
+    group = get_name(w, t, "group", "group name")
+    table = copy.deepcopy(t)
+    try:
+        from hybrid.generate import validate_generator
+    except ImportError:
+        validate_generator = None
+    if validate_generator is not None:
+        try:
+            table = validate_generator(table, {"file": w.file, "table": w.table})
+        except CaseError as err:
+            raise err.with_file(w.file)
+        if not isinstance(table, dict):
+            w.fail("the generator's validator returned no table")
+        table = dict(table)
+    table["kind"], table["group"] = kind, group
+    return table
+
+
+def _wear(w, t, groups):
+    check_keys(w, t, ("group", "eject_distance"), required=("group",))
+    group = t["group"]
+    if not isinstance(group, str) or group not in groups:
+        w.fail(f"unknown group (groups: {', '.join(sorted(groups)) or 'none'})", "group", group)
+    d = t.get("eject_distance", 1.15)
+    if d != "half-size":
+        d = as_real(w, "eject_distance", d, gt=0, what='a number or "half-size"')
+    return {"group": group, "eject_distance": d}
+
+
+def _output(w, t):
+    check_keys(w, t, ("fields", "contacts"))
+    fields = t.get("fields", ["displacement", "velocity"])
+    if not isinstance(fields, (list, tuple)):
+        w.fail("must be a list of field names", "fields", fields)
+    for f in fields:
+        if not isinstance(f, str) or f not in FIELDS:
+            w.fail(f"unknown field {f!r}; fields: {', '.join(FIELDS)}", "fields", fields)
+    if len(set(fields)) != len(fields):
+        w.fail("a field is listed twice", "fields", fields)
+    return {"fields": list(fields), "contacts": get_bool(w, t, "contacts", False)}
+
+
+def _array_of_tables(w, raw, name):
+    value = raw.get(name, [])
+    if not isinstance(value, (list, tuple)):
+        w.fail(f"must be an array of tables ([[{name}]])", name, value)
+    return value
+
+
+def _validate(raw, file, base_dir):
+    top = Where(file)
+    check_keys(top, raw, TABLES, required=("run",), what="case (a table of tables)")
+    run = _run(top.sub("run"), raw["run"])
+    mats = raw.get("materials", {})
+    check_keys(top.sub("materials"), mats, mats if isinstance(mats, dict) else ())
+    materials = {name: _material(top.sub(f"materials.{name}"), t) for name, t in mats.items()}
+    bodies = []
+    for i, t in enumerate(_array_of_tables(top, raw, "bodies")):
+        b = _body(top.sub(f"bodies[{i}]"), t, materials, base_dir)
+        if any(o["name"] == b["name"] for o in bodies):
+            top.sub(f"bodies[{i}]").fail("duplicate body name", "name", b["name"])
+        bodies.append(b)
+    generators = [_generator(top.sub(f"generators[{i}]"), t)
+                  for i, t in enumerate(_array_of_tables(top, raw, "generators"))]
+    if not bodies and not generators:
+        top.fail("the case declares no [[bodies]] and no [[generators]]: nothing to simulate")
+    groups = {b["group"] for b in bodies} | {g["group"] for g in generators}
+    loads = validate_loads(top, _array_of_tables(top, raw, "loads"), bodies)
+    contacts, pairs = [], {}
+    for j, t in enumerate(_array_of_tables(top, raw, "contacts")):
+        c = _contact(top.sub(f"contacts[{j}]"), t, groups)
+        pair = frozenset(c["between"])
+        if pair in pairs:
+            top.sub(f"contacts[{j}]").fail(f"this pair of groups is already set by "
+                                           f"contacts[{pairs[pair]}]", "between", t["between"])
+        pairs[pair] = j
+        contacts.append(c)
+    wear = _wear(top.sub("wear"), raw["wear"], groups) if "wear" in raw else None
+    output = _output(top.sub("output"), raw.get("output", {}))
+    return dict(run=run, materials=materials, bodies=bodies, loads=loads, contacts=contacts,
+                generators=generators, wear=wear, output=output)
+
+
+def _read(path):
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except FileNotFoundError:
+        raise CaseError("case file not found", str(path)) from None
+    except OSError as err:
+        raise CaseError(f"cannot read the case file ({err.strerror or err})", str(path)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise CaseError(f"not UTF-8 text (byte {err.start})", str(path)) from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"TOML syntax error: {err}", str(path)) from None
+    return text, raw
+
+
+def load_case(path_or_dict, *, base_dir=None):
+    """Read, validate and normalise a case.
+
+    Parameters
+    ----------
+    path_or_dict : str, os.PathLike or dict
+        A TOML case file, or the same content as a dict (tuples accepted for lists).
+    base_dir : str, optional
+        Folder relative paths (meshes) resolve from; default: the file's folder, or the
+        current directory for a dict.
+
+    Returns
+    -------
+    Case
+
+    Raises
+    ------
+    CaseError
+        On any invalid input (missing file, TOML syntax, unknown key, wrong type, out of
+        range ...), naming the file, the table, the key and the value.
+    """
+    if isinstance(path_or_dict, dict):
+        file, raw, text = "<dict>", path_or_dict, None
+        folder = os.getcwd()
+    elif isinstance(path_or_dict, (str, os.PathLike)):
+        file = os.fspath(path_or_dict)
+        if isinstance(file, bytes):
+            file = os.fsdecode(file)
+        text, raw = _read(file)
+        folder = os.path.dirname(os.path.abspath(file))
+    else:
+        raise CaseError(f"a case is a path or a dict, not a {type(path_or_dict).__name__}")
+    if base_dir is not None:
+        if not isinstance(base_dir, (str, os.PathLike)) or not os.path.isdir(base_dir):
+            raise CaseError("base_dir must be an existing folder", file, None, "base_dir",
+                            base_dir)
+        folder = os.path.abspath(os.fspath(base_dir))
+    try:
+        tables = _validate(raw, file, folder)
+    except RecursionError:
+        raise CaseError("the case is nested too deeply", file) from None
+    if text is None:
+        text = dumps(raw, file)
+    return Case(path=file, text=text, base_dir=folder, **tables)

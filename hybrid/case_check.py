@@ -1,0 +1,295 @@
+"""Checks of single case values: types, ranges, vectors, tables, polygons.
+
+Every check takes a :class:`Where` (the file and the table being read) and raises
+:class:`hybrid.errors.CaseError` naming the file, the table, the key and the value. Booleans are
+never numbers; integers are accepted where a float is asked; NaN and infinities are refused.
+Used by :mod:`hybrid.case`.
+"""
+
+import difflib
+import math
+import numbers
+
+import numpy as np
+
+from hybrid.errors import CaseError
+
+__all__ = [
+    "MISSING",
+    "Where",
+    "check_keys",
+    "get_real",
+    "get_int",
+    "get_bool",
+    "get_choice",
+    "get_name",
+    "get_vec2",
+    "as_real",
+    "as_real_or_free",
+    "check_polygon",
+]
+
+#: marks a value not given (a required key is missing)
+MISSING = CaseError._missing
+
+
+class Where:
+    """The place a value is read from: the case file and the table inside it.
+
+    Parameters
+    ----------
+    file : str
+        Path of the case file, or ``"<dict>"``.
+    table : str
+        Table name, e.g. ``"bodies[2]"`` or ``"contacts[0].after_break"``.
+    """
+
+    def __init__(self, file, table=None):
+        self.file = file
+        self.table = table
+
+    def sub(self, name):
+        """The place of a sub-table ``name`` of this table."""
+        table = name if not self.table else f"{self.table}.{name}"
+        return Where(self.file, table)
+
+    def fail(self, message, key=None, value=MISSING):
+        """Raise a :class:`CaseError` at this place."""
+        raise CaseError(message, self.file, self.table, key, value)
+
+
+def _type_name(value):
+    if isinstance(value, (bool, np.bool_)):
+        return "a boolean"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, numbers.Integral):
+        return "an integer"
+    if isinstance(value, numbers.Real):
+        return "a number"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, (list, tuple)):
+        return "a list"
+    return f"a {type(value).__name__}"
+
+
+def check_keys(where, table, allowed, required=(), what="table"):
+    """Check that ``table`` is a table whose keys are all in ``allowed`` and include ``required``.
+
+    Parameters
+    ----------
+    where : Where
+        The place of ``table``.
+    table : object
+        The value to check.
+    allowed, required : iterable of str
+        Keys accepted, keys that must be present.
+    what : str
+        How the table is called in the message when it is not a table.
+    """
+    if not isinstance(table, dict):
+        where.fail(f"must be a {what} (got {_type_name(table)})", value=table)
+    allowed = list(allowed)
+    for key in table:
+        if not isinstance(key, str):
+            where.fail("keys must be strings", key=repr(key))
+        if key not in allowed:
+            hint = difflib.get_close_matches(key, allowed, n=1)
+            hint = f" (did you mean {hint[0]!r}?)" if hint else ""
+            where.fail(f"unknown key{hint}; allowed keys: {', '.join(allowed)}", key, table[key])
+    for key in required:
+        if key not in table:
+            where.fail("required key is missing", key)
+
+
+def as_real(where, key, value, *, gt=None, ge=None, lt=None, le=None, what=None):
+    """``value`` as a finite float within the given bounds (ints accepted, booleans refused)."""
+    label = what or "a number"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        where.fail(f"must be {label} (got {_type_name(value)})", key, value)
+    try:
+        x = float(value)
+    except (OverflowError, ValueError, TypeError):
+        where.fail(f"must be {label} that fits a float", key, value)
+    if not math.isfinite(x):
+        where.fail("must be a finite number", key, value)
+    if gt is not None and not x > gt:
+        where.fail(f"must be > {gt:g}", key, value)
+    if ge is not None and not x >= ge:
+        where.fail(f"must be >= {ge:g}", key, value)
+    if lt is not None and not x < lt:
+        where.fail(f"must be < {lt:g}", key, value)
+    if le is not None and not x <= le:
+        where.fail(f"must be <= {le:g}", key, value)
+    return x
+
+
+def as_real_or_free(where, key, value):
+    """A float, or ``None`` for the string ``"free"``."""
+    if isinstance(value, str):
+        if value == "free":
+            return None
+        where.fail('must be a number or "free"', key, value)
+    return as_real(where, key, value, what='a number or "free"')
+
+
+def get_real(where, table, key, default=MISSING, **bounds):
+    """Read ``table[key]`` as a bounded float; ``default`` when absent (required if MISSING)."""
+    if key not in table:
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    return as_real(where, key, table[key], **bounds)
+
+
+def get_int(where, table, key, default=MISSING, lo=None, hi=None):
+    """Read ``table[key]`` as an integer in ``[lo, hi]`` (floats and booleans refused)."""
+    if key not in table:
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    value = table[key]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        where.fail(f"must be an integer (got {_type_name(value)})", key, value)
+    n = int(value)
+    if lo is not None and n < lo:
+        where.fail(f"must be >= {lo}", key, value)
+    if hi is not None and n > hi:
+        where.fail(f"must be <= {hi}", key, value)
+    return n
+
+
+def get_bool(where, table, key, default=MISSING):
+    """Read ``table[key]`` as a boolean (``true`` / ``false`` only)."""
+    if key not in table:
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    value = table[key]
+    if not isinstance(value, (bool, np.bool_)):
+        where.fail(f"must be true or false (got {_type_name(value)})", key, value)
+    return bool(value)
+
+
+def get_choice(where, table, key, choices, default=MISSING):
+    """Read ``table[key]`` as one of the strings ``choices``."""
+    if key not in table:
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    value = table[key]
+    if not isinstance(value, str) or value not in choices:
+        where.fail("must be one of " + ", ".join(repr(c) for c in choices), key, value)
+    return value
+
+
+def get_name(where, table, key, what="name"):
+    """Read a required name: a non-empty string without ``/`` (names become HDF5 paths)."""
+    if key not in table:
+        where.fail("required key is missing", key)
+    value = table[key]
+    if not isinstance(value, str):
+        where.fail(f"must be a string (got {_type_name(value)})", key, value)
+    if not value.strip() or "/" in value or value != value.strip():
+        where.fail(f"a {what} must be non-empty, without '/' and without leading or trailing "
+                   "spaces", key, value)
+    return value
+
+
+def get_vec2(where, table, key, default=MISSING, free=False):
+    """Read a pair ``[a, b]`` of floats (or ``None`` for ``"free"`` when ``free``)."""
+    if key not in table:
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    value = table[key]
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        where.fail("must be a list of 2 numbers" + (' (or "free")' if free else ""), key, value)
+    conv = as_real_or_free if free else as_real
+    return tuple(conv(where, key, v) for v in value)
+
+
+def _orient(ax, ay, bx, by, cx, cy):
+    """Sign of the turn a -> b -> c (cross product), elementwise."""
+    return np.sign((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
+
+
+def _on_segment(ax, ay, bx, by, px, py):
+    """Whether a point p known to be collinear with a-b lies within its bounding box."""
+    return ((np.minimum(ax, bx) <= px) & (px <= np.maximum(ax, bx))
+            & (np.minimum(ay, by) <= py) & (py <= np.maximum(ay, by)))
+
+
+def check_polygon(where, key, value):
+    """Validate a polygon and return its vertices counter-clockwise.
+
+    Parameters
+    ----------
+    where : Where
+    key : str
+    value : list of [x, y]
+        Vertices in µm, at least 3, each listed once (the first is not repeated at the end).
+
+    Returns
+    -------
+    list of [float, float]
+        The vertices, reversed when the polygon was given clockwise.
+    """
+    if not isinstance(value, (list, tuple)) or len(value) < 3:
+        where.fail("must be a list of at least 3 vertices [x, y]", key, value)
+    pts = []
+    for v in value:
+        if not isinstance(v, (list, tuple)) or len(v) != 2:
+            where.fail(f"every vertex must be a pair [x, y] (got {v!r})", key, value)
+        pts.append([as_real(where, key, c) for c in v])
+    p = np.array(pts)
+    q = np.roll(p, -1, axis=0)
+    n = len(p)
+    same = np.all(p == q, axis=1)
+    if same.any():
+        i = int(np.argmax(same))
+        if i == n - 1:
+            where.fail("the last vertex repeats the first: list each vertex once", key, value)
+        where.fail(f"vertices {i} and {i + 1} coincide", key, value)
+    with np.errstate(all="ignore"):
+        return _simple_ccw(where, key, value, pts, p, q)
+
+
+def _simple_ccw(where, key, value, pts, p, q):
+    n = len(p)
+    extent = float(np.max(p.max(axis=0) - p.min(axis=0)))
+    ax, ay, bx, by = p[:, 0], p[:, 1], q[:, 0], q[:, 1]
+    for i in range(n):
+        # adjacent edge i+1 shares vertex i+1: refused only when it folds back onto edge i
+        k = (i + 1) % n
+        ex, ey = bx[i] - ax[i], by[i] - ay[i]
+        fx, fy = bx[k] - ax[k], by[k] - ay[k]
+        if ex * fy - ey * fx == 0.0 and ex * fx + ey * fy < 0.0:
+            where.fail(f"edges {i} and {k} fold back onto each other: the polygon is not "
+                       "simple", key, value)
+        j = np.arange(i + 2, n if i > 0 else n - 1)
+        if len(j) == 0:
+            continue
+        cx, cy, dx, dy = ax[j], ay[j], bx[j], by[j]
+        o1 = _orient(ax[i], ay[i], bx[i], by[i], cx, cy)
+        o2 = _orient(ax[i], ay[i], bx[i], by[i], dx, dy)
+        o3 = _orient(cx, cy, dx, dy, ax[i], ay[i])
+        o4 = _orient(cx, cy, dx, dy, bx[i], by[i])
+        hit = (o1 * o2 < 0) & (o3 * o4 < 0)
+        hit |= (o1 == 0) & _on_segment(ax[i], ay[i], bx[i], by[i], cx, cy)
+        hit |= (o2 == 0) & _on_segment(ax[i], ay[i], bx[i], by[i], dx, dy)
+        hit |= (o3 == 0) & _on_segment(cx, cy, dx, dy, ax[i], ay[i])
+        hit |= (o4 == 0) & _on_segment(cx, cy, dx, dy, bx[i], by[i])
+        if hit.any():
+            jj = int(j[np.argmax(hit)])
+            where.fail(f"edges {i} and {jj} intersect: the polygon must be simple (no self "
+                       "intersection)", key, value)
+    area = 0.5 * float(np.sum(ax * by - bx * ay))
+    if not math.isfinite(area):
+        where.fail("coordinates too large to compute the area", key, value)
+    if not abs(area) > 1e-12 * extent * extent:
+        where.fail("the polygon has zero area", key, value)
+    if area < 0:
+        pts.reverse()
+    return pts
