@@ -12,6 +12,8 @@ import dataclasses
 import os
 import tomllib
 
+import numpy as np
+
 from hybrid.case_check import (MISSING, Where, as_real, check_keys,
                                check_polygon, get_bool, get_choice, get_int, get_name,
                                get_real, get_vec2)
@@ -315,6 +317,19 @@ def _validate(raw, file, base_dir):
                 generators=generators, wear=wear, output=output)
 
 
+def _plain(value):
+    """A deep copy of a dict case with tuples and numpy arrays as lists, paths as strings."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return copy.copy(value)
+
+
 def _read(path):
     try:
         with open(path, "rb") as fh:
@@ -356,7 +371,11 @@ def load_case(path_or_dict, *, base_dir=None):
         range ...), naming the file, the table, the key and the value.
     """
     if isinstance(path_or_dict, dict):
-        file, raw, text = "<dict>", path_or_dict, None
+        file, text = "<dict>", None
+        try:
+            raw = _plain(path_or_dict)
+        except RecursionError:
+            raise CaseError("the case is nested too deeply (or contains itself)", file) from None
         folder = os.getcwd()
     elif isinstance(path_or_dict, (str, os.PathLike)):
         file = os.fspath(path_or_dict)

@@ -485,3 +485,29 @@ def test_case_unwritable_option_is_case_error():
     with pytest.raises(CaseError) as info:
         load_case(raw)
     assert "bodies[0]" in str(info.value) and "cannot be written to TOML" in str(info.value)
+
+
+def test_case_dict_accepts_numpy_and_paths(tmp_path):
+    import numpy as np
+
+    mesh = tmp_path / "base.msh"
+    mesh.write_text("placeholder")
+    raw = copy.deepcopy(MINIMAL_DICT)
+    raw["run"]["gravity"] = np.array([0.0, -9.81])
+    raw["run"]["seed"] = np.int64(4)
+    raw["materials"]["wc"] = {"model": "linear-elastic", "E": np.float64(7e5), "nu": 0.2,
+                              "density": 1.5e4}
+    raw["bodies"].append({"name": "base", "group": "base", "model": "fem", "material": "wc",
+                          "mesh": mesh, "node_spacing": 1.0})
+    case = load_case(raw)
+    assert case.run["gravity"] == (0.0, -9.81) and case.run["seed"] == 4
+    assert case.bodies[1]["shape"]["path"] == str(mesh)
+    assert load_case(tomllib.loads(case.text)) == case
+
+
+def test_case_self_containing_dict_is_case_error():
+    raw = copy.deepcopy(MINIMAL_DICT)
+    raw["bodies"][0]["options"] = {}
+    raw["bodies"][0]["options"]["me"] = raw["bodies"][0]["options"]
+    with pytest.raises(CaseError, match="nested too deeply"):
+        load_case(raw)
