@@ -354,8 +354,9 @@ def load_case(path_or_dict, *, base_dir=None):
 
     Parameters
     ----------
-    path_or_dict : str, os.PathLike or dict
-        A TOML case file, or the same content as a dict (tuples accepted for lists).
+    path_or_dict : str, os.PathLike, dict or Case
+        A TOML case file, or the same content as a dict (tuples, numpy arrays accepted for
+        lists); a :class:`Case` is returned as it is.
     base_dir : str, optional
         Folder relative paths (meshes) resolve from; default: the file's folder, or the
         current directory for a dict.
@@ -370,6 +371,8 @@ def load_case(path_or_dict, *, base_dir=None):
         On any invalid input (missing file, TOML syntax, unknown key, wrong type, out of
         range ...), naming the file, the table, the key and the value.
     """
+    if isinstance(path_or_dict, Case) and base_dir is None:
+        return path_or_dict
     if isinstance(path_or_dict, dict):
         file, text = "<dict>", None
         try:

@@ -511,3 +511,36 @@ def test_case_self_containing_dict_is_case_error():
     raw["bodies"][0]["options"]["me"] = raw["bodies"][0]["options"]
     with pytest.raises(CaseError, match="nested too deeply"):
         load_case(raw)
+
+
+def _with_polygon(vertices):
+    raw = copy.deepcopy(MINIMAL_DICT)
+    del raw["bodies"][0]["rectangle"]
+    raw["bodies"][0]["polygon"] = vertices
+    return raw
+
+
+def test_case_polygon_non_convex_kept_counter_clockwise():
+    ell = [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]
+    case = load_case(_with_polygon(ell))
+    assert case.bodies[0]["shape"]["vertices"] == [[float(x), float(y)] for x, y in ell]
+    reversed_case = load_case(_with_polygon(ell[::-1]))
+    assert reversed_case.bodies[0]["shape"]["vertices"] == case.bodies[0]["shape"]["vertices"]
+
+
+@pytest.mark.parametrize("vertices, words", [
+    ([[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]], "intersect"),        # touches edge 0 at (1, 0)
+    ([[0, 0], [1, 0], [1, 1], [1, 1], [0, 1]], "coincide"),
+    ([[0, 0], [1, 0], [1, 1], [0, True]], "boolean"),
+    ([[0, 0], [1, 0], [1]], "pair [x, y]"),
+    ([[0, 0], [1e300, 0], [0, 1e300]], "too large"),
+])
+def test_case_polygon_refused(vertices, words):
+    with pytest.raises(CaseError) as info:
+        load_case(_with_polygon(vertices))
+    assert "[bodies[0]] polygon" in str(info.value) and words in str(info.value)
+
+
+def test_case_case_passes_through():
+    case = load_case(MINIMAL_DICT)
+    assert load_case(case) is case
