@@ -1,0 +1,404 @@
+"""The FEM component: every ``model = "fem"`` body of a scene in flat arrays.
+
+See docs/architecture.md for the protocol and docs/physics/fem.md for the modelling choices.
+Nodes of all bodies are numbered body after body (``body_node_offset``), each body in
+reverse Cuthill-McKee order so the block-CSR product streams through memory.
+"""
+
+import os
+
+import numpy as np
+import scipy.sparse as sp
+
+from hybrid.errors import CaseError
+from hybrid.units import acceleration_to_internal, density_to_internal
+from hybrid.fem.discretize import ELEMENTS, discretize_body
+from hybrid.fem.loads import flatten_loads
+from hybrid.fem.meshing import rectangle_mesh, read_mesh
+from hybrid.kernels import fem_force as kf
+from hybrid.kernels import fem_step as ks
+
+try:  # the lead's protocol base class, when present
+    from hybrid.component import Component as _Base
+except ImportError:  # pragma: no cover
+    _Base = object
+
+__all__ = ["FemComponent", "OPTION_KEYS"]
+
+OPTION_KEYS = {"grade_edge", "grade_ratio", "max_spacing", "parallel"}
+_MODELS = ("linear-elastic", "neo-hookean")
+
+
+def _body_mesh(body, base_dir, table):
+    shape = body.get("shape") or {}
+    element = body.get("element", "P1")
+    if element not in ELEMENTS:
+        raise CaseError(f"element must be one of {ELEMENTS}", table=table, key="element",
+                        value=element)
+    kind = "quad" if element == "Q1" else "triangle"
+    opts = dict(body.get("options") or {})
+    unknown = set(opts) - OPTION_KEYS
+    if unknown:
+        raise CaseError(f"unknown FEM option (known: {sorted(OPTION_KEYS)})", table=table,
+                        key="options", value=sorted(unknown)[0])
+    h = body.get("node_spacing")
+    if shape.get("kind") == "rectangle":
+        if h is None or not h > 0:
+            raise CaseError("node_spacing must be > 0", table=table, key="node_spacing", value=h)
+        edge = opts.get("grade_edge")
+        if edge not in (None, "top", "bottom", "left", "right"):
+            raise CaseError("grade_edge must be top, bottom, left or right", table=table,
+                            key="options.grade_edge", value=edge)
+        ratio = float(opts.get("grade_ratio", 1.2 if edge else 1.0))
+        if not 1.0 <= ratio <= 2.0:
+            raise CaseError("grade_ratio must be in [1, 2]", table=table,
+                            key="options.grade_ratio", value=ratio)
+        hmax = opts.get("max_spacing")
+        if hmax is not None and not float(hmax) >= h:
+            raise CaseError("max_spacing must be >= node_spacing", table=table,
+                            key="options.max_spacing", value=hmax)
+        x0, y0, x1, y1 = shape["bounds"]
+        if not (x1 > x0 and y1 > y0):
+            raise CaseError("rectangle must have x1 > x0 and y1 > y0", table=table,
+                            key="rectangle", value=shape["bounds"])
+        return rectangle_mesh(shape["bounds"], float(h), kind, edge, ratio,
+                              None if hmax is None else float(hmax)), element
+    if shape.get("kind") == "mesh":
+        path = shape["path"]
+        if not os.path.isabs(path):
+            path = os.path.join(base_dir, path)
+        return read_mesh(path, kind, table), element
+    raise CaseError("an FEM body takes `rectangle` or `mesh` (polygon and disc bodies "
+                    "must be meshed first, see meshes/make_meshes.py)", table=table,
+                    key="shape", value=shape.get("kind"))
+
+
+def _material(materials, body, table):
+    name = body.get("material")
+    if name not in materials:
+        raise CaseError("unknown material", table=table, key="material", value=name)
+    m = materials[name]
+    if m.get("model") not in _MODELS:
+        raise CaseError(f"an FEM body needs a material of model {_MODELS}",
+                        table=f"materials.{name}", key="model", value=m.get("model"))
+    E, nu = float(m["E"]), float(m.get("nu", 0.3))
+    if not E > 0:
+        raise CaseError("E must be > 0", table=f"materials.{name}", key="E", value=E)
+    if not -1.0 < nu < 0.5:
+        raise CaseError("nu must be in (-1, 0.5)", table=f"materials.{name}", key="nu", value=nu)
+    return {"model": m["model"], "E": E, "nu": nu,
+            "rho": density_to_internal(float(m["density"])),
+            "damping": float(m.get("damping", 0.0) or 0.0)}
+
+
+def _rcm(K):
+    """Reverse Cuthill-McKee order of the nodes of a (2n, 2n) stiffness."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    n = K.shape[0] // 2
+    C = K.tocoo()
+    G = sp.csr_matrix((np.ones(C.nnz), (C.row // 2, C.col // 2)), shape=(n, n))
+    return np.asarray(reverse_cuthill_mckee(G, symmetric_mode=True), np.int64)
+
+
+def _node_distance(body, pts, cells, element):
+    """Distance between neighbouring nodes: node_spacing (or the shortest mesh edge), halved
+    for P2, whose mid-side nodes split every edge."""
+    h = body.get("node_spacing")
+    if not h:
+        h = float(np.min(np.linalg.norm(pts[cells[:, 1]] - pts[cells[:, 0]], axis=1)))
+    return float(h) / (2.0 if element == "P2" else 1.0)
+
+
+class FemComponent(_Base):
+    """All FEM bodies of a scene (elements P1, P2, Q1; linear elastic or neo-Hookean)."""
+
+    kind = "fem"
+
+    @classmethod
+    def build(cls, case_run, materials, bodies, loads, base_dir="."):
+        """Build the component from normalized case tables (see docs/architecture.md)."""
+        return cls(case_run, materials, bodies, loads, base_dir)
+
+    def __init__(self, case_run, materials, bodies, loads, base_dir="."):
+        period = case_run.get("periodic_x")
+        g = np.asarray(case_run.get("gravity", (0.0, 0.0)) or (0.0, 0.0), float)
+        self.gravity = acceleration_to_internal(g).astype(float)
+        self.body_index = np.array([i for i, _ in bodies], np.int64)
+        self.body_name = [b["name"] for _, b in bodies]
+        self.bodies = []
+        Ks, Kl, X, mass, damp, facets, groups = [], [], [], [], [], [], {}
+        off = 0
+        info = {}
+        for gi, body in bodies:
+            table = f"bodies[{gi}]"
+            (pts, cells), element = _body_mesh(body, base_dir, table)
+            mat = _material(materials, body, table)
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            periodic = None
+            if period:
+                ext = hi[0] - lo[0]
+                if abs(ext - period) <= 1e-9 * period + 1e-12:
+                    periodic = (lo[0], hi[0])
+                elif ext > period:
+                    raise CaseError("FEM body is wider than periodic_x", table=table,
+                                    key="shape", value=float(ext))
+            d = discretize_body(pts, cells, element, mat, periodic, table)
+            perm = _rcm(d["K"])
+            inv = np.empty_like(perm)
+            inv[perm] = np.arange(len(perm))
+            p2 = np.column_stack([2 * perm, 2 * perm + 1]).ravel()
+            K = d["K"][p2][:, p2].tocsr()
+            n = len(perm)
+            Ks.append(K)
+            Kl.append(K if mat["model"] == "linear-elastic" else sp.csr_matrix(K.shape))
+            X.append(d["X"][perm])
+            mass.append(d["mass"][perm])
+            damp.append(np.full(n, mat["damping"]))
+            fac = inv[d["facets"]] + off
+            if fac.shape[1] == 2:
+                fac = np.column_stack([fac, np.full(len(fac), -1, np.int64)])
+            facets.append(fac)
+            key = (element, mat["model"])
+            grp = groups.setdefault(key, {"nodes": [], "dNdX": [], "w": [], "N": [],
+                                          "mu": [], "lam": []})
+            ne = len(d["elem_nodes"])
+            grp["nodes"].append(inv[d["elem_nodes"]] + off)
+            grp["dNdX"].append(d["elem_dNdX"])
+            grp["w"].append(d["elem_w"])
+            grp["N"].append(d["elem_N"])
+            grp["mu"].append(np.full(ne, d["mu"]))
+            grp["lam"].append(np.full(ne, d["lam"]))
+            self.bodies.append({
+                "name": body["name"], "group": body.get("group"), "element": element,
+                "material": mat, "offset": off, "n_nodes": n, "periodic": periodic,
+                "basis": d["basis"], "mesh": d["mesh"], "node_of_dof": inv[d["rep"]] + off,
+                "velocity": np.asarray(body.get("velocity") or (0.0, 0.0), float),
+            })
+            info[body["name"]] = {"X": X[-1], "offset": off, "periodic": periodic is not None,
+                                  "bbox": (lo[0], lo[1], hi[0], hi[1]),
+                                  "spacing": _node_distance(body, pts, cells, element),
+                                  "facets": fac}
+            off += n
+        self.n_nodes = off
+        self.body_node_offset = np.array([b["offset"] for b in self.bodies] + [off], np.int64)
+        self.node_X = np.ascontiguousarray(np.vstack(X)) if X else np.zeros((0, 2))
+        self.node_mass = np.concatenate(mass) if mass else np.zeros(0)
+        self.node_damping = np.concatenate(damp) if damp else np.zeros(0)
+        self.K = sp.block_diag(Ks, format="csr") if Ks else sp.csr_matrix((0, 0))
+        Klin = sp.block_diag(Kl, format="csr") if Kl else sp.csr_matrix((0, 0))
+        bsr = sp.bsr_matrix(Klin, blocksize=(2, 2))
+        bsr.sort_indices()
+        self.bsr_indptr = bsr.indptr.astype(np.int64)
+        self.bsr_indices = bsr.indices.astype(np.int64)
+        self.bsr_blocks = np.ascontiguousarray(bsr.data)
+        self.parallel = any((b.get("options") or {}).get("parallel", False) for _, b in bodies)
+        self.groups = []
+        for (element, model), grp in groups.items():
+            self.groups.append({
+                "element": element, "nonlinear": model == "neo-hookean",
+                "nodes": np.ascontiguousarray(np.vstack(grp["nodes"])),
+                "dNdX": np.ascontiguousarray(np.concatenate(grp["dNdX"])),
+                "w": np.ascontiguousarray(np.concatenate(grp["w"])),
+                "N": np.ascontiguousarray(np.concatenate(grp["N"])),
+                "mu": np.concatenate(grp["mu"]), "lam": np.concatenate(grp["lam"]),
+            })
+        self._nh_groups = [g for g in self.groups if g["nonlinear"]]
+        self.facets = np.vstack(facets) if facets else np.zeros((0, 3), np.int64)
+        self._boundary_view(info)
+        self.load_list = [ld for ld in loads]
+        self.n_loads = len(loads)
+        self.loads = loads
+        self._loads = flatten_loads(list(enumerate(dict(ld) for _, ld in loads)), info, self.n_nodes)
+        imf = np.repeat((1.0 / self.node_mass)[:, None], 2, axis=1)
+        imf.reshape(-1)[self._loads["dof"]] = 0.0
+        self.inv_mass_free = np.ascontiguousarray(imf)
+        fully = (imf == 0.0).all(axis=1)
+        self.boundary_inv_mass = np.where(fully[self.boundary_node], 0.0,
+                                          1.0 / self.node_mass[self.boundary_node])
+        nonlin = np.zeros(self.n_nodes, bool)
+        for b in self.bodies:
+            if b["material"]["model"] == "neo-hookean":
+                nonlin[b["offset"]:b["offset"] + b["n_nodes"]] = True
+        self._p_follow = np.ascontiguousarray(nonlin[self._loads["p_facets"][:, 0]])
+        self._omega2 = None
+
+    # ----------------------------------------------------------------- boundary view
+    def _boundary_view(self, info):
+        f = self.facets
+        lin = f[:, 2] < 0
+        segs = np.vstack([f[lin][:, :2], f[~lin][:, [0, 2]], f[~lin][:, [2, 1]]])
+        nodes = np.unique(segs)
+        local = np.full(self.n_nodes, -1, np.int64)
+        local[nodes] = np.arange(len(nodes))
+        self.boundary_node = nodes.astype(np.int64)
+        self.boundary_segments = np.ascontiguousarray(local[segs])
+        body_of_node = np.repeat(np.arange(len(self.bodies)), np.diff(self.body_node_offset))
+        self.boundary_body = self.body_index[body_of_node[nodes]] if len(nodes) else np.zeros(0, np.int64)
+        self.boundary_rigid = np.zeros(len(nodes), bool)
+        # tributary lengths of a uniform traction: P1/Q1 L/2 each end; P2 L/6, 2L/3, L/6
+        X = self.node_X
+        length = np.zeros(len(nodes))
+        d = X[f[:, 1]] - X[f[:, 0]]
+        period = [b["periodic"] for b in self.bodies if b["periodic"]]
+        if period:
+            L = period[0][1] - period[0][0]
+            d[:, 0] -= L * np.round(d[:, 0] / L)
+        L_f = np.linalg.norm(d, axis=1)
+        np.add.at(length, local[f[lin, 0]], 0.5 * L_f[lin])
+        np.add.at(length, local[f[lin, 1]], 0.5 * L_f[lin])
+        np.add.at(length, local[f[~lin, 0]], L_f[~lin] / 6)
+        np.add.at(length, local[f[~lin, 1]], L_f[~lin] / 6)
+        np.add.at(length, local[f[~lin, 2]], 2 * L_f[~lin] / 3)
+        self.boundary_length = length
+
+    # ----------------------------------------------------------------- state and step
+    def init_state(self):
+        """Arrays a step changes: ``node_x, node_v, node_f, node_f_ext`` (n, 2), ``t`` (1,),
+        ``load_reaction`` (n_loads, 2) N/m, ``inverted`` (1,) int64 flag."""
+        v = np.zeros((self.n_nodes, 2))
+        for b in self.bodies:
+            v[b["offset"]:b["offset"] + b["n_nodes"]] = b["velocity"]
+        st = {"node_x": self.node_X.copy(), "node_v": v, "node_f": np.zeros((self.n_nodes, 2)),
+              "node_f_ext": np.zeros((self.n_nodes, 2)), "t": np.zeros(1),
+              "load_reaction": np.zeros((self.n_loads, 2)), "inverted": np.zeros(1, np.int64)}
+        L = self._loads
+        ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"], 0.0,
+                      st["node_v"])
+        return st
+
+    def kick(self, st, h, t=None):
+        """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at t; reactions."""
+        t = st["t"][0] if t is None else t
+        L = self._loads
+        ks.fem_kick(st["node_v"], st["node_f"], self.inv_mass_free, h)
+        if len(L["dof"]):
+            ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"], t,
+                          st["node_v"])
+            ks.fem_reactions(L["dof"], L["dof_table"], L["dof_row"], L["tab_off"], L["tab_t"],
+                             L["tab_v"], t, self.node_mass, st["node_f"], L["kin_rows"],
+                             st["load_reaction"])
+
+    def drift(self, st, h, t):
+        """``x += h v``, imposed DOFs moving at their velocity at ``t + h/2``."""
+        L = self._loads
+        if len(L["dof"]):
+            ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"],
+                          t + 0.5 * h, st["node_v"])
+        ks.fem_drift(st["node_x"], st["node_v"], h)
+        st["t"][0] = t + h
+
+    def compute_forces(self, st, t):
+        """Overwrite ``node_f`` with internal, gravity, damping, external and pressure forces."""
+        st["t"][0] = t
+        fn = kf.fem_bsr_forces_parallel if self.parallel else kf.fem_bsr_forces
+        fn(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"], self.node_X,
+           st["node_v"], self.node_mass, self.node_damping, self.gravity, st["node_f_ext"],
+           st["node_f"])
+        for g in self._nh_groups:
+            kf.fem_neo_hookean_forces(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],
+                                      st["node_x"], self.node_X, st["node_f"], st["inverted"])
+        L = self._loads
+        if len(L["p_value"]):
+            st["load_reaction"][L["p_rows"]] = 0.0
+            ks.fem_pressure(L["p_facets"], L["p_value"], L["p_row"], self._p_follow,
+                            st["node_x"], self.node_X, st["node_f"], st["load_reaction"])
+
+    def boundary_kinematics(self, st, x_out, v_out):
+        """Positions (µm) and velocities (m/s) of the boundary nodes, ``(n_boundary, 2)``."""
+        x_out[:] = st["node_x"][self.boundary_node]
+        v_out[:] = st["node_v"][self.boundary_node]
+
+    def add_boundary_forces(self, st, f):
+        """Add ``f (n_boundary, 2)`` N/m to the boundary nodes' forces."""
+        st["node_f"][self.boundary_node] += f
+
+    # ----------------------------------------------------------------- time step
+    def omega2_bulk(self):
+        """Largest eigenvalue (1/µs^2) of M^-1 K of the free bodies (initial tangent)."""
+        if self._omega2 is None:
+            self._omega2 = _largest_eig(self.K, np.repeat(self.node_mass, 2))
+        return self._omega2
+
+    def omega2_contact(self, k_point, rec=None):
+        """Largest ``k / m`` (1/µs^2) of contact springs on boundary nodes.
+
+        ``k_point`` : (n_boundary, 3) or (n_boundary,) float, N/m/µm (first column used).
+        """
+        k = np.asarray(k_point if rec is None else rec, float)
+        k = k[:, 0] if k.ndim == 2 else k
+        return float(np.max(k * self.boundary_inv_mass)) if len(k) else 0.0
+
+    def damping_rate(self):
+        """Largest mass-proportional damping rate (1/µs)."""
+        return float(self.node_damping.max()) if self.n_nodes else 0.0
+
+    # ----------------------------------------------------------------- output
+    def energies(self, st):
+        """``(kinetic, elastic)`` in µJ/m."""
+        v = st["node_v"]
+        kin = 0.5 * float(np.sum(self.node_mass[:, None] * v * v))
+        out = np.zeros(1)
+        kf.fem_bsr_energy(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"],
+                          self.node_X, out)
+        el = out[0]
+        for g in self._nh_groups:
+            kf.fem_neo_hookean_energy(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],
+                                      st["node_x"], self.node_X, out)
+            el += out[0]
+        return kin, float(el)
+
+    def load_reactions(self, st):
+        """(n_loads, 2) N/m: force each load exerts on its body."""
+        return st["load_reaction"].copy()
+
+    def gauss_stress(self, st):
+        """Cauchy stress at quadrature points, one ``(ne, nq, 4)`` array per element group
+        (``sxx, syy, sxy, szz``, MPa)."""
+        res = []
+        for g in self.groups:
+            out = np.zeros(g["dNdX"].shape[:2] + (4,))
+            kf.fem_gauss_stress(g["nodes"], g["dNdX"], g["mu"], g["lam"],
+                                np.full(len(g["mu"]), g["nonlinear"]), st["node_x"],
+                                self.node_X, out)
+            res.append(out)
+        return res
+
+    def node_stress(self, st):
+        """(n, 4) MPa: area-weighted mean over each node's elements of their mean stress."""
+        acc = np.zeros((self.n_nodes, 4))
+        wsum = np.zeros(self.n_nodes)
+        for g, s in zip(self.groups, self.gauss_stress(st)):
+            area = g["w"].sum(axis=1)
+            mean = np.einsum("eq,eqk->ek", g["w"], s) / area[:, None]
+            for a in range(g["nodes"].shape[1]):
+                np.add.at(acc, g["nodes"][:, a], area[:, None] * mean)
+                np.add.at(wsum, g["nodes"][:, a], area)
+        return acc / np.maximum(wsum, 1e-300)[:, None]
+
+    # ----------------------------------------------------------------- scikit-fem bridge
+    def body_displacement(self, st, b):
+        """Displacement of body ``b`` as a scikit-fem DOF vector of ``bodies[b]["basis"]``."""
+        nodes = self.bodies[b]["node_of_dof"]
+        u = st["node_x"][nodes] - self.node_X[nodes]
+        return u.reshape(-1)
+
+    def add_external_dof_forces(self, st, b, F):
+        """Add a scikit-fem load vector ``F`` (2 n_full,) of body ``b`` to ``node_f_ext``."""
+        nodes = self.bodies[b]["node_of_dof"]
+        np.add.at(st["node_f_ext"], nodes, np.asarray(F).reshape(-1, 2))
+
+
+def _largest_eig(K, m):
+    """Largest eigenvalue of M^-1 K for diagonal M (symmetric form D^-1/2 K D^-1/2)."""
+    if K.shape[0] == 0:
+        return 0.0
+    from scipy.sparse.linalg import eigsh
+
+    d = sp.diags(1.0 / np.sqrt(m))
+    A = (d @ K @ d).tocsr()
+    if A.shape[0] < 200:
+        return float(np.linalg.eigvalsh(A.toarray())[-1])
+    val = eigsh(A, k=1, which="LA", tol=1e-8, return_eigenvectors=False,
+                v0=np.random.default_rng(0).standard_normal(A.shape[0]))
+    return float(val[0])

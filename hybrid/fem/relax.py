@@ -1,0 +1,70 @@
+"""Dynamic relaxation: the explicit solver run to a static state.
+
+The component's own kick-drift-kick step with mass-proportional damping, stopped when the
+residual force on free DOFs falls below ``tol`` times the reference force.
+"""
+
+import numpy as np
+
+__all__ = ["relax", "step"]
+
+
+def step(comp, st, dt, t):
+    """One velocity-Verlet step of a standalone component (no interface); returns t + dt."""
+    comp.kick(st, 0.5 * dt)
+    comp.drift(st, dt, t)
+    t += dt
+    comp.compute_forces(st, t)
+    comp.kick(st, 0.5 * dt)
+    return t
+
+
+def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50, f_ref=None):
+    """Run damped explicit steps until the free-DOF residual is below ``tol * f_ref``.
+
+    Parameters
+    ----------
+    comp : FemComponent
+    st : dict
+        State from ``comp.init_state()`` (updated in place).
+    dt : float, µs, optional
+        Default: 0.9 of the critical step 2 / sqrt(omega2_bulk), lowered for damping.
+    damping : float, 1/µs, optional
+        Mass-proportional damping rate used during relaxation (restored afterwards).
+    tol : float
+        Relative residual.
+    f_ref : float, N/m, optional
+        Reference force (default: the largest free-DOF force at the start).
+
+    Returns
+    -------
+    steps : int
+    residual : float
+        Final relative residual.
+    """
+    saved = comp.node_damping.copy()
+    if damping is not None:
+        comp.node_damping[:] = damping
+    c = float(comp.node_damping.max()) if comp.n_nodes else 0.0
+    if dt is None:
+        w = np.sqrt(comp.omega2_bulk())
+        z = 0.5 * c / w
+        dt = 0.9 * (2.0 / w) * (np.sqrt(1 + z * z) - z)
+    t = float(st["t"][0])
+    comp.compute_forces(st, t)
+    free = comp.inv_mass_free > 0
+    if f_ref is None:
+        f_ref = float(np.abs(st["node_f"][free]).max()) if free.any() else 1.0
+        f_ref = f_ref if f_ref > 0 else 1.0
+    try:
+        for k in range(1, max_steps + 1):
+            t = step(comp, st, dt, t)
+            if k % check == 0:
+                # residual without damping force: static equilibrium
+                r = st["node_f"] + comp.node_mass[:, None] * comp.node_damping[:, None] * st["node_v"]
+                res = np.abs(r[free]).max() / f_ref
+                if res < tol:
+                    return k, res
+        return max_steps, res
+    finally:
+        comp.node_damping[:] = saved

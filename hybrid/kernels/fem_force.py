@@ -1,0 +1,206 @@
+"""Internal forces of FEM bodies: fused block-CSR kernel (linear) and element loop (neo-Hookean).
+
+All arrays are flat over every FEM body of a scene.  Lengths µm, stresses MPa, masses in the
+internal unit (1e-6 kg/m per unit thickness), forces N/m.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "fem_bsr_forces", "fem_bsr_forces_parallel", "fem_bsr_energy",
+    "fem_neo_hookean_forces", "fem_neo_hookean_energy", "fem_gauss_stress",
+]
+
+
+@njit(cache=True)
+def _bsr_row(i, indptr, indices, blocks, x, X):
+    fx = 0.0
+    fy = 0.0
+    for k in range(indptr[i], indptr[i + 1]):
+        j = indices[k]
+        ux = x[j, 0] - X[j, 0]
+        uy = x[j, 1] - X[j, 1]
+        fx += blocks[k, 0, 0] * ux + blocks[k, 0, 1] * uy
+        fy += blocks[k, 1, 0] * ux + blocks[k, 1, 1] * uy
+    return fx, fy
+
+
+@njit(cache=True)
+def fem_bsr_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
+    """Zero and fill nodal forces: ``f = -K (x - X) + m (g - c v) + f_ext``.
+
+    Parameters
+    ----------
+    indptr : (n + 1,) int64
+        Block-row pointers of K (2 x 2 blocks, one per node pair).
+    indices : (nnzb,) int64
+        Block column (node) indices.
+    blocks : (nnzb, 2, 2) float, N/m/µm
+        Stiffness blocks.
+    x, X : (n, 2) float, µm
+        Current and reference node positions.
+    v : (n, 2) float, m/s
+    mass : (n,) float
+        Lumped node masses.
+    damping : (n,) float, 1/µs
+        Mass-proportional damping rate of each node.
+    gravity : (2,) float, µm/µs^2
+    f_ext : (n, 2) float, N/m
+        Constant external nodal forces.
+    f : (n, 2) float, N/m
+        Output, overwritten.
+    """
+    n = len(mass)
+    for i in range(n):
+        fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
+        m = mass[i]
+        c = damping[i]
+        f[i, 0] = -fx + m * (gravity[0] - c * v[i, 0]) + f_ext[i, 0]
+        f[i, 1] = -fy + m * (gravity[1] - c * v[i, 1]) + f_ext[i, 1]
+
+
+@njit(cache=True, parallel=True)
+def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
+    """Threaded variant of :func:`fem_bsr_forces` (same arguments)."""
+    n = len(mass)
+    for i in prange(n):
+        fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
+        m = mass[i]
+        c = damping[i]
+        f[i, 0] = -fx + m * (gravity[0] - c * v[i, 0]) + f_ext[i, 0]
+        f[i, 1] = -fy + m * (gravity[1] - c * v[i, 1]) + f_ext[i, 1]
+
+
+@njit(cache=True)
+def fem_bsr_energy(indptr, indices, blocks, x, X, out):
+    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``."""
+    e = 0.0
+    for i in range(len(indptr) - 1):
+        fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
+        e += fx * (x[i, 0] - X[i, 0]) + fy * (x[i, 1] - X[i, 1])
+    out[0] = 0.5 * e
+
+
+@njit(cache=True)
+def _deformation(e, q, elem_nodes, dNdX, x, X):
+    f00 = 1.0
+    f01 = 0.0
+    f10 = 0.0
+    f11 = 1.0
+    for a in range(elem_nodes.shape[1]):
+        j = elem_nodes[e, a]
+        ux = x[j, 0] - X[j, 0]
+        uy = x[j, 1] - X[j, 1]
+        gx = dNdX[e, q, a, 0]
+        gy = dNdX[e, q, a, 1]
+        f00 += ux * gx
+        f01 += ux * gy
+        f10 += uy * gx
+        f11 += uy * gy
+    return f00, f01, f10, f11
+
+
+@njit(cache=True)
+def fem_neo_hookean_forces(elem_nodes, dNdX, w, mu, lam, x, X, f, flags):
+    """Add the total-Lagrangian compressible neo-Hookean internal forces (plane strain).
+
+    ``W = mu/2 (I1 - 3 - 2 ln J) + lam/2 (ln J)^2`` with ``I1 = tr(F^T F) + 1`` (F33 = 1),
+    first Piola stress ``P = mu (F - F^-T) + lam ln J F^-T``, nodal force
+    ``f_a -= sum_q w_q P G_a``.
+
+    Parameters
+    ----------
+    elem_nodes : (ne, nb) int64
+    dNdX : (ne, nq, nb, 2) float, 1/µm
+        Reference gradients of the shape functions at the quadrature points.
+    w : (ne, nq) float, µm^2
+        Quadrature weights times the reference Jacobian.
+    mu, lam : (ne,) float, MPa
+    x, X : (n, 2) float, µm
+    f : (n, 2) float, N/m
+        Accumulated (added to).
+    flags : (1,) int64
+        Set to 1 when an element is inverted (J <= 0); its force is skipped.
+    """
+    ne, nq, nb = dNdX.shape[0], dNdX.shape[1], dNdX.shape[2]
+    for e in range(ne):
+        for q in range(nq):
+            f00, f01, f10, f11 = _deformation(e, q, elem_nodes, dNdX, x, X)
+            J = f00 * f11 - f01 * f10
+            if J <= 0.0:
+                flags[0] = 1
+                continue
+            lnJ = np.log(J)
+            # F^-T
+            i00 = f11 / J
+            i01 = -f10 / J
+            i10 = -f01 / J
+            i11 = f00 / J
+            c = lam[e] * lnJ
+            m = mu[e]
+            p00 = m * (f00 - i00) + c * i00
+            p01 = m * (f01 - i01) + c * i01
+            p10 = m * (f10 - i10) + c * i10
+            p11 = m * (f11 - i11) + c * i11
+            wq = w[e, q]
+            for a in range(nb):
+                gx = dNdX[e, q, a, 0]
+                gy = dNdX[e, q, a, 1]
+                j = elem_nodes[e, a]
+                f[j, 0] -= wq * (p00 * gx + p01 * gy)
+                f[j, 1] -= wq * (p10 * gx + p11 * gy)
+
+
+@njit(cache=True)
+def fem_neo_hookean_energy(elem_nodes, dNdX, w, mu, lam, x, X, out):
+    """Stored energy (µJ/m) of the neo-Hookean elements, written to ``out[0]``."""
+    ne, nq = dNdX.shape[0], dNdX.shape[1]
+    e_tot = 0.0
+    for e in range(ne):
+        for q in range(nq):
+            f00, f01, f10, f11 = _deformation(e, q, elem_nodes, dNdX, x, X)
+            J = f00 * f11 - f01 * f10
+            if J <= 0.0:
+                continue
+            lnJ = np.log(J)
+            i1 = f00 * f00 + f01 * f01 + f10 * f10 + f11 * f11 + 1.0
+            e_tot += w[e, q] * (0.5 * mu[e] * (i1 - 3.0 - 2.0 * lnJ) + 0.5 * lam[e] * lnJ * lnJ)
+    out[0] = e_tot
+
+
+@njit(cache=True)
+def fem_gauss_stress(elem_nodes, dNdX, mu, lam, nonlinear, x, X, out):
+    """Cauchy stress at the quadrature points.
+
+    Parameters
+    ----------
+    nonlinear : (ne,) bool
+        True: neo-Hookean Cauchy stress ``(mu (B - I) + lam ln J I) / J``; False: small-strain
+        ``lam tr(eps) I + 2 mu eps``.
+    out : (ne, nq, 4) float, MPa
+        ``sxx, syy, sxy, szz``.
+    """
+    ne, nq = dNdX.shape[0], dNdX.shape[1]
+    for e in range(ne):
+        for q in range(nq):
+            f00, f01, f10, f11 = _deformation(e, q, elem_nodes, dNdX, x, X)
+            if nonlinear[e]:
+                J = f00 * f11 - f01 * f10
+                lnJ = np.log(J) if J > 0.0 else 0.0
+                b00 = f00 * f00 + f01 * f01
+                b11 = f10 * f10 + f11 * f11
+                b01 = f00 * f10 + f01 * f11
+                out[e, q, 0] = (mu[e] * (b00 - 1.0) + lam[e] * lnJ) / J
+                out[e, q, 1] = (mu[e] * (b11 - 1.0) + lam[e] * lnJ) / J
+                out[e, q, 2] = mu[e] * b01 / J
+                out[e, q, 3] = lam[e] * lnJ / J
+            else:
+                exx = f00 - 1.0
+                eyy = f11 - 1.0
+                exy = 0.5 * (f01 + f10)
+                tr = lam[e] * (exx + eyy)
+                out[e, q, 0] = tr + 2.0 * mu[e] * exx
+                out[e, q, 1] = tr + 2.0 * mu[e] * eyy
+                out[e, q, 2] = 2.0 * mu[e] * exy
+                out[e, q, 3] = tr

@@ -1,0 +1,150 @@
+"""Explicit update kernels of FEM nodes: kick, drift, imposed velocities, edge loads.
+
+Imposed DOFs are listed flat (``dof = 2 * node + component``) with the velocity table they
+follow; tables are stored flat (``tab_off`` rows per table, times ``tab_t`` µs, values
+``tab_v`` m/s), piecewise linear in time, constant beyond their ends.
+"""
+
+import numpy as np
+from numba import njit
+
+__all__ = ["fem_kick", "fem_drift", "fem_impose", "fem_reactions", "fem_pressure", "table_value"]
+
+
+@njit(cache=True)
+def fem_kick(v, f, inv_mass_free, h):
+    """``v += h f / m`` on free DOFs.
+
+    Parameters
+    ----------
+    v : (n, 2) float, m/s (updated)
+    f : (n, 2) float, N/m
+    inv_mass_free : (n, 2) float
+        ``1/m`` on free DOFs, 0 on imposed ones.
+    h : float, µs
+    """
+    for i in range(v.shape[0]):
+        v[i, 0] += h * f[i, 0] * inv_mass_free[i, 0]
+        v[i, 1] += h * f[i, 1] * inv_mass_free[i, 1]
+
+
+@njit(cache=True)
+def fem_drift(x, v, h):
+    """``x += h v``; x (n, 2) µm, v (n, 2) m/s, h µs."""
+    for i in range(x.shape[0]):
+        x[i, 0] += h * v[i, 0]
+        x[i, 1] += h * v[i, 1]
+
+
+@njit(cache=True)
+def table_value(k, tab_off, tab_t, tab_v, t):
+    """Value and slope (per µs) of table ``k`` at time ``t`` (µs)."""
+    a = tab_off[k]
+    b = tab_off[k + 1]
+    if b - a == 1 or t <= tab_t[a]:
+        return tab_v[a], 0.0
+    if t >= tab_t[b - 1]:
+        return tab_v[b - 1], 0.0
+    r = a
+    while tab_t[r + 1] < t:
+        r += 1
+    dt = tab_t[r + 1] - tab_t[r]
+    s = (tab_v[r + 1] - tab_v[r]) / dt
+    return tab_v[r] + s * (t - tab_t[r]), s
+
+
+@njit(cache=True)
+def fem_impose(dof, dof_table, tab_off, tab_t, tab_v, t, v):
+    """Set imposed DOFs to their table's velocity at time t.
+
+    dof : (nd,) int64, flat DOF index; dof_table : (nd,) int64; v : (n, 2) float, m/s.
+    """
+    vf = v.reshape(-1)
+    for k in range(len(dof)):
+        val, _ = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
+        vf[dof[k]] = val
+
+
+@njit(cache=True)
+def fem_reactions(dof, dof_table, dof_row, tab_off, tab_t, tab_v, t, mass, f, rows, reaction):
+    """Reactions of kinematic loads: ``R = sum (m a_imposed - f)`` over their DOFs.
+
+    Parameters
+    ----------
+    dof_row : (nd,) int64
+        Load row of each imposed DOF.
+    mass : (n,) float
+    f : (n, 2) float, N/m
+        Total force on every DOF except the load's own.
+    rows : (nk,) int64
+        Rows of the kinematic loads (zeroed first).
+    reaction : (n_loads, 2) float, N/m (rows of kinematic loads overwritten)
+    """
+    for k in range(len(rows)):
+        reaction[rows[k], 0] = 0.0
+        reaction[rows[k], 1] = 0.0
+    ff = f.reshape(-1)
+    for k in range(len(dof)):
+        _, s = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
+        d = dof[k]
+        reaction[dof_row[k], d % 2] += mass[d // 2] * s - ff[d]
+
+
+@njit(cache=True)
+def fem_pressure(facets, facet_p, facet_row, facet_follow, x, X, f, reaction):
+    """Add follower pressure on boundary facets, and record it as the loads' reactions.
+
+    Parameters
+    ----------
+    facets : (nf, 3) int64
+        Nodes a, b and mid-side node (-1 for linear facets), material on the left of a -> b.
+    facet_p : (nf,) float, MPa
+        Pressure pushing into the body.
+    facet_row : (nf,) int64
+        Load row of each facet (its reaction row must be zeroed by the caller).
+    facet_follow : (nf,) bool
+        True: the pressure follows the current edge ``x`` (neo-Hookean bodies); False: dead
+        load on the reference edge ``X`` (small-strain bodies).
+    x, X : (n, 2) float, µm
+    f : (n, 2) float, N/m (added to)
+    reaction : (n_loads, 2) float, N/m (added to)
+    """
+    g = 0.5 / np.sqrt(3.0)
+    for k in range(facets.shape[0]):
+        a = facets[k, 0]
+        b = facets[k, 1]
+        m = facets[k, 2]
+        p = facet_p[k]
+        r = facet_row[k]
+        y = x if facet_follow[k] else X
+        if m < 0:
+            # inward normal times length: rotate (b - a) by +90 degrees
+            fx = -p * (y[b, 1] - y[a, 1])
+            fy = p * (y[b, 0] - y[a, 0])
+            f[a, 0] += 0.5 * fx
+            f[a, 1] += 0.5 * fy
+            f[b, 0] += 0.5 * fx
+            f[b, 1] += 0.5 * fy
+            reaction[r, 0] += fx
+            reaction[r, 1] += fy
+        else:
+            for s in (0.5 - g, 0.5 + g):
+                # quadratic edge x(s) = Na xa + Nb xb + Nm xm, two-point Gauss (exact)
+                na = (1 - s) * (1 - 2 * s)
+                nb = s * (2 * s - 1)
+                nm = 4 * s * (1 - s)
+                da = 4 * s - 3
+                db = 4 * s - 1
+                dm = 4 - 8 * s
+                tx = da * y[a, 0] + db * y[b, 0] + dm * y[m, 0]
+                ty = da * y[a, 1] + db * y[b, 1] + dm * y[m, 1]
+                fx = -0.5 * p * ty
+                fy = 0.5 * p * tx
+                f[a, 0] += na * fx
+                f[a, 1] += na * fy
+                f[b, 0] += nb * fx
+                f[b, 1] += nb * fy
+                f[m, 0] += nm * fx
+                f[m, 1] += nm * fy
+                reaction[r, 0] += fx
+                reaction[r, 1] += fy
