@@ -1,0 +1,282 @@
+"""`MeshfreeComponent`: all meshfree (MLS, total Lagrangian) grains of a scene, flat arrays."""
+
+import numpy as np
+
+from hybrid.errors import CaseError
+from hybrid.kernels.mls_force import (
+    mls_body_forces,
+    mls_drift,
+    mls_elastic_energy,
+    mls_gather,
+    mls_imposed_reactions,
+    mls_internal_forces,
+    mls_internal_forces_parallel,
+    mls_kick,
+    mls_pressure,
+    mls_scatter,
+)
+from hybrid.meshfree.grain import grain_tables
+from hybrid.meshfree.loads import compile_loads
+from hybrid.meshfree.options import meshfree_options
+from hybrid.units import acceleration_to_internal, density_to_internal
+
+__all__ = ["MeshfreeComponent"]
+
+_MODELS = {"neo-hookean": 0, "linear-elastic": 1}
+
+
+def _lame(E, nu):
+    """Plane-strain Lamé constants (MPa)."""
+    return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
+
+
+def _cache_key(shape, spacing, options, period):
+    """Key of a grain's tables up to a translation (identical grains share set-up work)."""
+    if period is not None:
+        return None
+    from hybrid.meshfree.geometry import shape_polygon
+
+    v = shape_polygon(shape)
+    rel = np.round((v - v[0]) / spacing, 9)
+    return (rel.tobytes(), float(spacing), tuple(sorted(options.items()))), v[0]
+
+
+class MeshfreeComponent:
+    """All meshfree grains of a scene (the body protocol of docs/architecture.md).
+
+    Build with `MeshfreeComponent.build`. Model arrays (frozen after build) are attributes;
+    everything a step changes lives in the dict returned by `init_state`:
+    ``node_u`` (n, 2) µm displacement parameters, ``node_v`` (n, 2) m/s, ``node_f`` (n, 2)
+    N/m, ``time`` (1,) µs, ``load_reaction`` (n_loads, 2) N/m.
+
+    Node positions are ``node_X + node_u``; MLS does not interpolate, so the true position
+    of a material point (boundary points included) is ``X + sum_j phi_j(X) u_j``.
+    """
+
+    kind = "meshfree"
+
+    @classmethod
+    def build(cls, case_run, materials, bodies, loads, base_dir="."):
+        """Build the component from normalised case tables.
+
+        Parameters
+        ----------
+        case_run : dict
+            ``periodic_x`` (float or None, µm), ``gravity`` ([gx, gy] m/s^2).
+        materials : dict
+            name -> {"model", "E", "nu", "density", "damping"}.
+        bodies : list of (int, dict)
+            (global body index, body table) of the meshfree bodies.
+        loads : list of (int, dict)
+            (load index, load table) of the loads on these bodies.
+        base_dir : str
+            Unused (meshfree bodies read no files).
+        """
+        self = cls()
+        period = case_run.get("periodic_x")
+        self.period = float(period) if period else None
+        g = case_run.get("gravity") or (0.0, 0.0)
+        self.gravity = np.array([acceleration_to_internal(float(g[0])), acceleration_to_internal(float(g[1]))])
+        self.loads = [ld for _, ld in loads]
+        self.body_index = np.array([i for i, _ in bodies], dtype=np.int64)
+        self.body_names = [b["name"] for _, b in bodies]
+        self.body_group = [b.get("group") for _, b in bodies]
+        nb = len(bodies)
+        self.body_model = np.zeros(nb, dtype=np.int64)
+        self.body_lam = np.zeros(nb)
+        self.body_mu = np.zeros(nb)
+        self.body_rho = np.zeros(nb)
+        self.body_damp = np.zeros(nb)
+        self.body_periodic = np.zeros(nb, dtype=bool)
+        self.vc_error = np.zeros((nb, 2))  # integration-consistency error before / after, µm
+        parts, cache, use32, body_info, vel = [], {}, True, {}, []
+        for k, (gi, body) in enumerate(bodies):
+            table = f"bodies[{gi}]"
+            opts = meshfree_options(body.get("options", {}), table + ".options")
+            use32 &= opts["table_dtype"] == "float32"
+            mat_name = body.get("material")
+            mat = materials.get(mat_name)
+            if mat is None or mat.get("model") not in _MODELS:
+                raise CaseError("meshfree bodies need a neo-hookean or linear-elastic material", table=table, key="material", value=mat_name)
+            self.body_model[k] = _MODELS[mat["model"]]
+            self.body_lam[k], self.body_mu[k] = _lame(float(mat["E"]), float(mat["nu"]))
+            self.body_rho[k] = density_to_internal(float(mat["density"]))
+            self.body_damp[k] = float(mat.get("damping", 0.0) or 0.0)
+            h = float(body["node_spacing"])
+            if not h > 0:
+                raise CaseError("node_spacing must be positive", table=table, key="node_spacing", value=h)
+            from hybrid.meshfree.geometry import shape_polygon
+
+            verts = shape_polygon(body["shape"])
+            lo, hi = verts.min(axis=0), verts.max(axis=0)
+            per = None
+            if self.period is not None and abs((hi[0] - lo[0]) - self.period) < 1e-9 * self.period:
+                per = self.period
+                self.body_periodic[k] = True
+            key = _cache_key(body["shape"], h, opts, per)
+            try:
+                if key is not None and key[0] in cache:
+                    t, origin = cache[key[0]]
+                    shift = key[1] - origin
+                    t = dict(t, nodes=t["nodes"] + shift, b_x=t["b_x"] + shift, gp_x=t["gp_x"] + shift)
+                else:
+                    t = grain_tables(body["shape"], h, opts, per)
+                    if key is not None:
+                        cache[key[0]] = (t, key[1])
+            except ValueError as exc:
+                raise CaseError(f"cannot build the meshfree tables: {exc}", table=table, key="node_spacing", value=h) from None
+            if (t["area"] <= 0).any():
+                raise CaseError("a node gets no mass (raise support_nodes)", table=table, key="node_spacing", value=h)
+            self.vc_error[k] = t["vc_before"], t["vc_after"]
+            parts.append(t)
+            body_info[body["name"]] = (k, h, lo, hi)
+            vel.append(np.asarray(body.get("velocity", (0.0, 0.0)), dtype=np.float64))
+        self._concatenate(parts, use32)
+        self.body_velocity = np.array(vel).reshape(-1, 2)
+        self.node_m = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area
+        self.node_inv_m = 1.0 / self.node_m
+        self.node_damp = np.repeat(self.body_damp, np.diff(self.body_node))
+        sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_m[self.b_nbr], self.n_boundary)
+        self.boundary_inv_mass = sq
+        self.load = compile_loads(loads, body_info, self.node_X, self.body_node, self.b_x, self.body_bnd, self._seg_global, self._seg_body)
+        self.free = self.load["free"]
+        self._omega2 = None
+        return self
+
+    def _concatenate(self, parts, use32):
+        """Flat arrays over all grains (global node numbering)."""
+        n_nodes = np.array([len(p["nodes"]) for p in parts], dtype=np.int64)
+        n_gp = np.array([len(p["gp_w"]) for p in parts], dtype=np.int64)
+        n_b = np.array([len(p["b_x"]) for p in parts], dtype=np.int64)
+        self.body_node = np.concatenate([[0], np.cumsum(n_nodes)]).astype(np.int64)
+        self.body_gp = np.concatenate([[0], np.cumsum(n_gp)]).astype(np.int64)
+        self.body_bnd = np.concatenate([[0], np.cumsum(n_b)]).astype(np.int64)
+        cat = lambda key: np.concatenate([p[key] for p in parts]) if parts else np.zeros(0)  # noqa: E731
+        self.n_nodes = int(self.body_node[-1])
+        self.node_X = np.ascontiguousarray(cat("nodes").reshape(-1, 2))
+        self.node_area = cat("area")
+        self.gp_w = cat("gp_w")
+        self.gp_x = cat("gp_x").reshape(-1, 2)
+        nnz = [len(p["gp_nbr"]) for p in parts]
+        self.gp_ptr = np.concatenate([[0], np.cumsum(np.concatenate([np.diff(p["gp_ptr"]) for p in parts]) if parts else [])]).astype(np.int64)
+        nbr = np.concatenate([p["gp_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]) if parts else np.zeros(0, np.int64)
+        self.gp_nbr = nbr.astype(np.uint32 if use32 else np.int64)
+        self.gp_dphi = np.ascontiguousarray(cat("gp_dphi").reshape(-1, 2).astype(np.float32 if use32 else np.float64))
+        self.gp_dphi64 = None if not use32 else cat("gp_dphi").reshape(-1, 2)
+        self.n_boundary = int(self.body_bnd[-1])
+        self.b_x = np.ascontiguousarray(cat("b_x").reshape(-1, 2))
+        self.b_ptr = np.concatenate([[0], np.cumsum(np.concatenate([np.diff(p["b_ptr"]) for p in parts]) if parts else [])]).astype(np.int64)
+        self.b_nbr = np.concatenate([p["b_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
+        self.b_phi = cat("b_phi")
+        self.b_owner = np.repeat(np.arange(self.n_boundary), np.diff(self.b_ptr))
+        self.boundary_body_local = np.repeat(np.arange(len(parts)), n_b)
+        self.boundary_body = self.body_index[self.boundary_body_local] if len(parts) else np.zeros(0, np.int64)
+        self.boundary_length = cat("b_length")
+        segs = [p["segments"] + o for p, o in zip(parts, self.body_bnd[:-1])]
+        self.boundary_segments = np.ascontiguousarray(np.concatenate(segs).astype(np.int64)) if parts else np.zeros((0, 2), np.int64)
+        self._seg_global = self.boundary_segments
+        self._seg_body = self.boundary_body_local[self.boundary_segments[:, 0]]
+        self._nnz = int(sum(nnz))
+        self._parallel = len(parts) >= 8 and self.n_nodes >= 20000
+
+    # ----------------------------------------------------------------- state and stepping
+    def init_state(self):
+        """Fresh state dict (see the class docstring)."""
+        v = np.repeat(self.body_velocity, np.diff(self.body_node), axis=0).reshape(-1, 2)
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        ld = self.load
+        for i, c, tb in zip(ld["imp_node"], ld["imp_comp"], ld["imp_table"]):
+            a, b = ld["tab_ptr"][tb], ld["tab_ptr"][tb + 1]
+            v[i, c] = np.interp(0.0, ld["tab_t"][a:b], ld["tab_v"][a:b])
+        return {
+            "node_u": np.zeros((self.n_nodes, 2)),
+            "node_v": v,
+            "node_f": np.zeros((self.n_nodes, 2)),
+            "time": np.zeros(1),
+            "load_reaction": np.zeros((len(self.loads), 2)),
+            "_bad": np.zeros(1, dtype=np.int64),
+            "_xb": np.zeros((self.n_boundary, 2)),
+            "_fb": np.zeros((self.n_boundary, 2)),
+        }
+
+    def internal_forces(self, u, f, linear=False):
+        """f += internal forces at displacement u (N/m); ``linear`` uses small strain for all."""
+        model = np.ones_like(self.body_model) if linear else self.body_model
+        bad = np.zeros(1, dtype=np.int64)
+        kern = mls_internal_forces_parallel if self._parallel else mls_internal_forces
+        kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, model, self.body_lam, self.body_mu, u, f, bad)
+        return int(bad[0])
+
+    def compute_forces(self, st, t):
+        """Zero node_f; add internal forces, gravity, damping and pressure loads (time t, µs)."""
+        f = st["node_f"]
+        f[:] = 0.0
+        st["time"][0] = t
+        kern = mls_internal_forces_parallel if self._parallel else mls_internal_forces
+        kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], f, st["_bad"])
+        if st["_bad"][0]:
+            raise FloatingPointError(f"meshfree: material inverted (J <= 0) at {st['_bad'][0]} Gauss points at t = {t} us")
+        if self.gravity.any() or self.body_damp.any():
+            mls_body_forces(self.node_m, st["node_v"], self.gravity[0], self.gravity[1], self.node_damp, f)
+        ld = self.load
+        if len(ld["pres_p"]):
+            xb, fb = st["_xb"], st["_fb"]
+            mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, st["node_u"], xb)
+            fb[:] = 0.0
+            mls_pressure(ld["pres_seg"], ld["pres_p"], ld["pres_load"], xb, self.period or 0.0, fb, st["load_reaction"])
+            mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, fb, f)
+
+    def kick(self, st, h):
+        """v += h f / m on free DOFs; records the reactions of imposed DOFs from node_f."""
+        ld = self.load
+        if len(ld["imp_node"]):
+            mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], st["time"][0], st["load_reaction"])
+        mls_kick(self.node_inv_m, self.free, st["node_f"], h, st["node_v"])
+
+    def drift(self, st, h, t):
+        """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly."""
+        ld = self.load
+        mls_drift(self.free, ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+
+    # ----------------------------------------------------------------- boundary view
+    def boundary_kinematics(self, st, x_out, v_out):
+        """x_b = X_b + sum_j phi_j(X_b) u_j, v_b = sum_j phi_j(X_b) v_j into (n_boundary, 2) slices."""
+        mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, st["node_u"], x_out)
+        mls_gather(self.b_ptr, self.b_nbr, self.b_phi, np.zeros_like(self.b_x), st["node_v"], v_out)
+
+    def add_boundary_forces(self, st, f):
+        """Add forces on boundary points (n_boundary, 2) N/m to the nodes through the same phi."""
+        mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, np.ascontiguousarray(f, dtype=np.float64), st["node_f"])
+
+    def positions(self, st):
+        """Nodal position parameters X + u, (n, 2) µm (not the material points: MLS)."""
+        return self.node_X + st["node_u"]
+
+    # ----------------------------------------------------------------- stability, energy
+    def omega2_bulk(self):
+        """Largest eigenvalue of M^-1 K of the free grains at set-up, 1/µs^2 (cached)."""
+        if self._omega2 is None:
+            from hybrid.meshfree.stability import largest_eigenvalue
+
+            self._omega2 = largest_eigenvalue(self)
+        return self._omega2
+
+    def omega2_contact(self, k_point):
+        """Bound on the largest eigenvalue of M^-1 K_c, K_c = sum_b k_b phi_b phi_b^T (1/µs^2).
+
+        Parameters
+        ----------
+        k_point : (n_boundary,) or (n_boundary, 3) float, N/m/µm
+            Contact stiffness per boundary point (first column used).
+        """
+        from hybrid.meshfree.stability import contact_bound
+
+        return contact_bound(self, k_point)
+
+    def energies(self, st):
+        """(kinetic, elastic) energy of all grains, µJ/m."""
+        v = st["node_v"]
+        kin = 0.5 * float(np.sum(self.node_m * (v[:, 0] ** 2 + v[:, 1] ** 2)))
+        e = np.zeros(len(self.body_index))
+        mls_elastic_energy(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], e)
+        return kin, float(e.sum())

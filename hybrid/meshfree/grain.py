@@ -1,0 +1,98 @@
+"""One grain's reference tables: nodes, Gauss points with grad phi, boundary points with phi."""
+
+import numpy as np
+
+from hybrid.meshfree.geometry import (
+    boundary_chains,
+    boundary_quadrature,
+    gauss_points,
+    interior_nodes,
+    shape_polygon,
+    triangulate,
+)
+from hybrid.meshfree.shape import consistent_correction, mls_tables, support_radii
+
+__all__ = ["grain_tables"]
+
+
+def grain_tables(shape, spacing, options, period=None):
+    """Everything a grain needs, in its own local node numbering.
+
+    Parameters
+    ----------
+    shape : dict
+        Normalised shape (see `hybrid.meshfree.geometry.shape_polygon`).
+    spacing : float, µm
+    options : dict
+        Validated options (`hybrid.meshfree.options.meshfree_options`).
+    period : float or None
+        Period of x if the body spans it (then its ends are joined).
+
+    Returns
+    -------
+    dict with keys
+        ``nodes`` (n, 2) µm; ``area`` (n,) µm^2 (integral of phi_I: lumped-mass weights);
+        ``gp_w`` (n_g,) µm^2; ``gp_ptr`` (n_g + 1,); ``gp_nbr`` (nnz,) int64; ``gp_dphi``
+        (nnz, 2) 1/µm; ``gp_x`` (n_g, 2) µm; ``b_x`` (n_b, 2) µm; ``b_ptr``; ``b_nbr``;
+        ``b_phi``; ``segments`` (n_s, 2); ``b_length`` (n_b,) tributary length µm;
+        ``vc_before``, ``vc_after`` (µm) the integration-consistency error without / with
+        the correction; ``radius`` (n,) µm.
+    """
+    verts = shape_polygon(shape)
+    cn, bpoint, segments = boundary_chains(verts, spacing, period)
+    inner = interior_nodes(verts, spacing, options["coarsening"], period)
+    nodes = np.concatenate([cn, inner])
+    # node order for locality: rows of about one spacing, then x
+    order = np.lexsort((nodes[:, 0], np.round((nodes[:, 1] - nodes[:, 1].min()) / spacing)))
+    rank = np.empty(len(nodes), dtype=np.int64)
+    rank[order] = np.arange(len(nodes))
+    nodes = np.ascontiguousarray(nodes[order])
+    bpoint = rank[bpoint]
+    b_x = np.ascontiguousarray(nodes[bpoint])
+
+    tri, tri_shift = triangulate(nodes, verts, period)
+    gp_x, gp_w = gauss_points(nodes, tri, tri_shift, options["gauss_points"])
+    radius = support_radii(nodes, options["support_nodes"], period)
+    try:
+        gp_ptr, gp_nbr, gp_dx, gp_phi, gp_dphi = mls_tables(gp_x, nodes, radius, period)
+        b_ptr, b_nbr, _, b_phi, _ = mls_tables(b_x, nodes, radius, period)
+    except ValueError as exc:
+        raise ValueError(f"{exc} (node_spacing {spacing}, {len(nodes)} nodes)") from None
+
+    area = np.bincount(gp_nbr, weights=gp_phi * np.repeat(gp_w, np.diff(gp_ptr)), minlength=len(nodes))
+
+    # boundary integrals int phi_I n ds for the consistency condition
+    q, nw = boundary_quadrature(b_x, segments, 3, period)
+    q_ptr, q_nbr, _, q_phi, _ = mls_tables(q, nodes, radius, period)
+    bint = np.zeros((len(nodes), 2))
+    np.add.at(bint, q_nbr, q_phi[:, None] * np.repeat(nw, np.diff(q_ptr), axis=0))
+    if options["integration_correction"]:
+        vc_before, vc_after = consistent_correction(gp_ptr, gp_nbr, gp_dx, gp_w, gp_dphi, bint, len(nodes))
+    else:
+        r = bint.copy()
+        np.subtract.at(r, gp_nbr, np.repeat(gp_w, np.diff(gp_ptr))[:, None] * gp_dphi)
+        vc_before = vc_after = float(np.abs(r).max())
+
+    d = b_x[segments[:, 1]] - b_x[segments[:, 0]]
+    if period is not None:
+        d[:, 0] -= period * np.round(d[:, 0] / period)
+    seg_len = np.hypot(d[:, 0], d[:, 1])
+    b_length = 0.5 * (np.bincount(segments[:, 0], seg_len, len(b_x)) + np.bincount(segments[:, 1], seg_len, len(b_x)))
+    return {
+        "nodes": nodes,
+        "area": area,
+        "radius": radius,
+        "gp_x": gp_x,
+        "gp_w": gp_w,
+        "gp_ptr": gp_ptr,
+        "gp_nbr": gp_nbr,
+        "gp_dphi": gp_dphi,
+        "b_x": b_x,
+        "b_ptr": b_ptr,
+        "b_nbr": b_nbr,
+        "b_phi": b_phi,
+        "segments": segments,
+        "b_length": b_length,
+        "vc_before": vc_before,
+        "vc_after": vc_after,
+    }

@@ -1,0 +1,126 @@
+"""``[[loads]]`` on meshfree bodies turned into flat arrays the kernels read."""
+
+import numpy as np
+
+from hybrid.errors import CaseError
+
+__all__ = ["compile_loads"]
+
+_EDGES = ("top", "bottom", "left", "right")
+
+
+def _edge_mask(x, edge, lo, hi, tol):
+    """Points of x (n, 2) within tol of the given edge of the box [lo, hi]."""
+    if edge == "bottom":
+        return np.abs(x[:, 1] - lo[1]) <= tol
+    if edge == "top":
+        return np.abs(x[:, 1] - hi[1]) <= tol
+    if edge == "left":
+        return np.abs(x[:, 0] - lo[0]) <= tol
+    return np.abs(x[:, 0] - hi[0]) <= tol
+
+
+def compile_loads(loads, bodies, node_X, body_node, b_x, body_bnd, segments, seg_body):
+    """Flat arrays of the loads.
+
+    Parameters
+    ----------
+    loads : list of (int, dict)
+        ``(index, load)`` as given to the component; row = position in this list.
+    bodies : dict
+        name -> (local body number, node_spacing, bbox lo (2,), bbox hi (2,)).
+    node_X : (n, 2) float, µm
+    body_node : (n_bodies + 1,) int64
+    b_x : (n_b, 2) float, µm
+    body_bnd : (n_bodies + 1,) int64
+    segments : (n_s, 2) int64
+        Global boundary-point indices.
+    seg_body : (n_s,) int64
+
+    Returns
+    -------
+    dict of arrays: ``free`` (n, 2) bool, ``imp_node``, ``imp_comp``, ``imp_table``,
+    ``imp_load``, ``tab_ptr``, ``tab_t``, ``tab_v``, ``pres_seg``, ``pres_p``, ``pres_load``.
+    """
+    n = len(node_X)
+    owner = np.full((n, 2), -1, dtype=np.int64)
+    imp = []  # (node, comp, table, row)
+    tables = []
+    pres = []  # (seg, p, row)
+    for row, (index, load) in enumerate(loads):
+        table = f"loads[{index}]"
+        name = load.get("body")
+        if name not in bodies:
+            raise CaseError("load on a body that is not a meshfree body", table=table, key="body", value=name)
+        bi, h, lo, hi = bodies[name]
+        edge = load.get("edge")
+        if edge not in _EDGES:
+            raise CaseError(f"edge must be one of {', '.join(_EDGES)}", table=table, key="edge", value=edge)
+        kind = load.get("kind")
+        value = load.get("value", load.get("rows"))
+        sl = slice(body_node[bi], body_node[bi + 1])
+        if kind == "pressure":
+            try:
+                p = float(value)
+            except (TypeError, ValueError):
+                raise CaseError("pressure must be a number (MPa)", table=table, key="pressure", value=value) from None
+            sb = np.nonzero(seg_body == bi)[0]
+            bm = _edge_mask(b_x, edge, lo, hi, 0.5 * h)
+            on = sb[bm[segments[sb, 0]] & bm[segments[sb, 1]]]
+            if len(on) == 0:
+                raise CaseError("no boundary segment on this edge", table=table, key="edge", value=edge)
+            pres.extend((s, p, row) for s in on)
+            continue
+        nodes = sl.start + np.nonzero(_edge_mask(node_X[sl], edge, lo, hi, 0.5 * h))[0]
+        if kind == "fix":
+            comps = value if isinstance(value, (list, tuple)) else [value]
+            if not comps or any(c not in ("x", "y") for c in comps):
+                raise CaseError('fix lists "x" and/or "y"', table=table, key="fix", value=value)
+            rows = {c: [(0.0, 0.0)] for c in comps}
+        elif kind == "velocity":
+            if not isinstance(value, (list, tuple)) or len(value) != 2:
+                raise CaseError("velocity is [vx, vy] (m/s or free)", table=table, key="velocity", value=value)
+            rows = {c: [(0.0, float(v))] for c, v in zip("xy", value) if v is not None}
+        elif kind == "velocity_table":
+            if not isinstance(value, (list, tuple)) or not value or any(len(r) != 3 for r in value):
+                raise CaseError("velocity_table rows are [t, vx, vy]", table=table, key="velocity_table", value=value)
+            ts = [float(r[0]) for r in value]
+            if any(b <= a for a, b in zip(ts, ts[1:])):
+                raise CaseError("velocity_table times must increase", table=table, key="velocity_table", value=value)
+            rows = {}
+            for ci, c in enumerate("xy"):
+                col = [r[1 + ci] for r in value]
+                if all(v is None for v in col):
+                    continue
+                if any(v is None for v in col):
+                    raise CaseError(f"velocity_table column {c} mixes free and imposed values", table=table, key="velocity_table", value=value)
+                rows[c] = [(t, float(v)) for t, v in zip(ts, col)]
+        else:
+            raise CaseError("meshfree bodies take fix, velocity, velocity_table or pressure loads", table=table, key="kind", value=kind)
+        for c, rws in rows.items():
+            ci = "xy".index(c)
+            clash = nodes[owner[nodes, ci] >= 0]
+            if len(clash):
+                raise CaseError(f"component {c} of this edge is already imposed by loads[{loads[owner[clash[0], ci]][0]}]", table=table, key="edge", value=edge)
+            owner[nodes, ci] = row
+            tables.append(rws)
+            imp.extend((i, ci, len(tables) - 1, row) for i in nodes)
+    tab_ptr = np.zeros(len(tables) + 1, dtype=np.int64)
+    if tables:
+        np.cumsum([len(t) for t in tables], out=tab_ptr[1:])
+    flat = [r for t in tables for r in t]
+    imp_a = np.array(imp, dtype=np.int64).reshape(-1, 4)
+    pres_a = np.array([(s, row) for s, _, row in pres], dtype=np.int64).reshape(-1, 2)
+    return {
+        "free": owner < 0,
+        "imp_node": np.ascontiguousarray(imp_a[:, 0]),
+        "imp_comp": np.ascontiguousarray(imp_a[:, 1]),
+        "imp_table": np.ascontiguousarray(imp_a[:, 2]),
+        "imp_load": np.ascontiguousarray(imp_a[:, 3]),
+        "tab_ptr": tab_ptr,
+        "tab_t": np.array([r[0] for r in flat], dtype=np.float64),
+        "tab_v": np.array([r[1] for r in flat], dtype=np.float64),
+        "pres_seg": np.ascontiguousarray(segments[pres_a[:, 0]]).reshape(-1, 2),
+        "pres_p": np.array([p for _, p, _ in pres], dtype=np.float64),
+        "pres_load": np.ascontiguousarray(pres_a[:, 1]),
+    }
