@@ -1,0 +1,93 @@
+"""Command line: ``hybrid run | info | plot``.
+
+Errors of the user's input are printed as one line (file, table, key, value, message) with
+exit status 2; nothing is written when a case is refused.
+"""
+
+import argparse
+import sys
+
+__all__ = ["main"]
+
+
+def _cmd_run(args):
+    from .runner import run
+
+    res = run(args.case, out=args.output, overwrite=args.overwrite,
+              progress=False if args.quiet else None)
+    s = res.stats
+    if not args.quiet:
+        print(f"{args.output}: {s['steps']} steps, dt {s['dt']:.4g} us (critical {s['dt_critical']:.4g} us), "
+              f"{s['wall_time_s']:.2f} s wall")
+    return 0
+
+
+def _cmd_info(args):
+    from .io.results import read_summary
+
+    s = read_summary(args.result)
+    st = s["stats"]
+    print(f"file            {args.result}")
+    print(f"schema          v{s['schema_version']} (hybrid {s['hybrid_version']})")
+    print(f"frames          {s['frames']} (t_end = {s['t_end']:.6g} us)")
+    if st:
+        print(f"completed       {bool(st.get('completed', False))}")
+        print(f"steps           {int(st.get('steps', 0))}")
+        print(f"dt              {st.get('dt', float('nan')):.6g} us (mean {st.get('dt_mean', float('nan')):.6g}, "
+              f"smallest critical {st.get('dt_critical', float('nan')):.6g} us)")
+        print(f"wall time       {st.get('wall_time_s', float('nan')):.3f} s")
+    else:
+        print("completed       no /stats: the run did not finish (or is still running)")
+    e = s["energy_last"]
+    if e:
+        print("energy (uJ/m)   " + ", ".join(f"{k} {v:.6g}" for k, v in e.items()))
+    print(f"energy balance  max |change| / max energy = {s['balance_error']:.3e}")
+    return 0
+
+
+def _cmd_plot(args):
+    from .plot import plot_case
+
+    plot_case(args.case, args.output)
+    print(args.output)
+    return 0
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="hybrid", description="Grain-scale abrasive wear simulator")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a case file and write an HDF5 result file")
+    r.add_argument("case")
+    r.add_argument("-o", "--output", required=True, help="result file (.h5)")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing result file")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    r.set_defaults(func=_cmd_run)
+    i = sub.add_parser("info", help="summarise a result file: frames, steps, dt, energy balance")
+    i.add_argument("result")
+    i.set_defaults(func=_cmd_info)
+    pl = sub.add_parser("plot", help="draw the generated sample of a case (PNG)")
+    pl.add_argument("case")
+    pl.add_argument("-o", "--output", required=True)
+    pl.set_defaults(func=_cmd_plot)
+    args = p.parse_args(argv)
+    from .errors import CaseError
+    from .runner import SimulationError
+
+    try:
+        return args.func(args)
+    except CaseError as e:
+        print(f"hybrid: {e.line()}", file=sys.stderr)
+        return 2
+    except SimulationError as e:
+        print(f"hybrid: {e}", file=sys.stderr)
+        return 3
+    except FileNotFoundError as e:
+        print(f"hybrid: no such file: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"hybrid: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""Explicit time integration for every component: velocity Verlet (kick-drift-kick).
+
+Velocity Verlet is the central-difference scheme with velocities at whole steps: second
+order, symplectic for conservative forces (no energy drift on a closed contact), one force
+evaluation per step, and velocities at the same instant as positions for the energy ledger
+and the output.  Velocity-dependent forces (damping, friction) use the half-step velocity.
+
+Time step (``dt = "auto"``): ``dt_safety`` times the critical step of the whole system,
+recomputed at each neighbour-list rebuild from the candidate contacts.  Between rebuilds no
+new pair can come into contact, so the estimate holds until the next rebuild; the step
+follows the contacts instead of assuming the worst case at set-up, which keeps it tight on
+a single closed contact and safe in a dense packing.
+"""
+
+import numpy as np
+
+__all__ = ["initialise", "step", "critical_dt", "energies"]
+
+
+def critical_dt(model, state):
+    """Critical step (µs) of the current configuration.
+
+    omega^2 <= max over components of (bulk omega^2 + contact omega^2); with a damping ratio
+    zeta the bound is (2 / omega) (sqrt(1 + zeta^2) - zeta), zeta the largest contact damping
+    ratio plus the mass-proportional rate c / (2 omega).
+    """
+    iface = model.interface
+    rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
+    w2 = 0.0
+    rate = 0.0
+    for c, cs in zip(model.components, state.comp):
+        w2 = max(w2, c.omega2_bulk() + c.omega2_contact(cs, rec))
+        rate = max(rate, c.damping_rate())
+    if w2 <= 0.0:
+        return np.inf
+    w = np.sqrt(w2)
+    zeta = (iface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
+    return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta)
+
+
+def _motion_cap(model, state):
+    """Largest step that moves no boundary point by more than a quarter of the skin."""
+    iface = model.interface
+    if not iface.active:
+        return np.inf
+    v = state.iface["v"]
+    vmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) else 0.0
+    return 0.25 * iface.skin / vmax if vmax > 0 else np.inf
+
+
+def _choose_dt(model, state):
+    state.dt_critical = critical_dt(model, state)
+    if model.dt_mode == "fixed":
+        state.dt = model.dt_fixed
+    else:
+        dt = model.dt_safety * state.dt_critical
+        run = model.case.run
+        cap = min(_motion_cap(model, state), run.get("output_interval", np.inf), run["duration"])
+        state.dt = float(min(dt, cap))
+    state.dt_min = min(state.dt_min, state.dt_critical)
+
+
+def _forces(model, state, dt):
+    t = state.t
+    for c, cs in zip(model.components, state.comp):
+        c.compute_forces(cs, t)
+    iface = model.interface
+    if iface.active:
+        iface.gather_kinematics(state.iface, state.comp)
+        rebuilt = False
+        if iface.needs_rebuild(state.iface):
+            iface.rebuild(state.iface)
+            rebuilt = True
+        iface.compute(state.iface, dt)
+        iface.scatter_forces(state.iface, state.comp)
+        return rebuilt
+    return False
+
+
+def initialise(model, state):
+    """Forces at t = 0 and the first step size."""
+    state.ledger = {"external_work": 0.0, "dissipated": 0.0, "removed": 0.0}
+    _forces(model, state, 0.0)
+    _choose_dt(model, state)
+    state.ledger["energy0"] = energies(model, state)["total"]
+
+
+def step(model, state, dt=None):
+    """Advance one step of ``dt`` (µs; default the scene's current step)."""
+    h = state.dt if dt is None else dt
+    comps = model.components
+    for c, cs in zip(comps, state.comp):
+        c.kick(cs, 0.5 * h, state.t + 0.5 * h)
+    for c, cs in zip(comps, state.comp):
+        c.drift(cs, h, state.t)
+    state.t += h
+    rebuilt = _forces(model, state, h)
+    for c, cs in zip(comps, state.comp):
+        c.kick(cs, 0.5 * h, state.t)
+    state.step += 1
+    if rebuilt and model.dt_mode == "auto":
+        _choose_dt(model, state)
+    elif rebuilt:
+        state.dt_critical = critical_dt(model, state)
+        state.dt_min = min(state.dt_min, state.dt_critical)
+
+
+def energies(model, state):
+    """The energy ledger (µJ/m): kinetic, elastic, contact, dissipated, removed, external work.
+
+    ``balance`` = kinetic + elastic + contact + dissipated + removed - external_work, which a
+    conservative integration keeps at its initial value; ``error`` is its change divided by
+    the largest energy involved.
+    """
+    kin = ela = ext = diss = 0.0
+    for c, cs in zip(model.components, state.comp):
+        k, e = c.energies(cs)
+        kin += k
+        ela += e
+        w = cs.get("work")
+        if w is not None:
+            ext += float(w[0])
+            diss += float(w[1])
+    contact = 0.0
+    si = state.iface
+    if "energy" in si:
+        contact = float(si["energy"][0])
+        diss += float(si["diss"].sum())
+    for key in ("bond_energy",):
+        if key in si:
+            contact += float(si[key][0])
+    if "bond_diss" in si:
+        diss += float(si["bond_diss"][0])
+    removed = state.ledger.get("removed", 0.0)
+    total = kin + ela + contact + diss + removed - ext
+    out = {"kinetic": kin, "elastic": ela, "contact": contact, "dissipated": diss,
+           "removed": removed, "external_work": ext, "total": total}
+    e0 = state.ledger.get("energy0", total)
+    scale = max(abs(kin), abs(ela), abs(contact), abs(diss), abs(ext), abs(e0), 1e-300)
+    out["error"] = (total - e0) / scale
+    return out

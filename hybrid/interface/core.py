@@ -1,0 +1,251 @@
+"""The interface: one module that couples every pair of bodies, whatever their model.
+
+It owns the global boundary arrays (positions, velocities, forces of all boundary points of
+all components), the neighbour (candidate) lists and the contact history.  Components fill
+positions and velocities and receive forces; the interface never looks inside a body.
+
+Rebuild rule: candidates are all (point, segment) pairs closer than ``skin``.  The list is
+rebuilt as soon as any boundary point has moved more than ``skin / 2 * rebuild_fraction``
+since the last build; two points then approach each other by less than ``skin``, so no pair
+outside the list can come into contact before the next rebuild.  The step size is capped so
+that no point moves more than ``skin / 4`` in one step.
+"""
+
+import numpy as np
+
+from ..kernels.contact import candidate_groups, group_geometry, mohr_coulomb_forces
+from ..kernels.detection import build_candidates, max_displacement, min_image
+
+__all__ = ["Interface"]
+
+
+class Interface:
+    """Global boundary view and contact laws between groups.
+
+    Parameters
+    ----------
+    components : list of Component
+    body_group : (n_bodies,) int64, group id of each body
+    group_names : list of str
+    contacts : list of normalised ``[[contacts]]`` dicts
+    period : float or None
+    """
+
+    REBUILD_FRACTION = 0.9
+
+    def __init__(self, components, body_group, group_names, contacts, period):
+        self.period = float(period) if period else 0.0
+        self.group_names = list(group_names)
+        self.components = components
+        offs = [0]
+        for c in components:
+            c.point_offset = offs[-1]
+            offs.append(offs[-1] + c.n_boundary)
+        self.offsets = offs
+        n = offs[-1]
+        self.n_points = n
+        cat = (lambda arrs, dt, shape: np.concatenate(arrs).astype(dt) if arrs else np.zeros(shape, dt))
+        self.pt_body = cat([c.boundary_body for c in components], np.int64, 0)
+        self.seg = cat([c.boundary_segments + c.point_offset for c in components], np.int64, (0, 2)).reshape(-1, 2)
+        self.pt_inv_mass = cat([c.boundary_inv_mass for c in components], float, 0)
+        self.pt_rigid = cat([c.boundary_rigid for c in components], bool, 0)
+        self.body_group = np.asarray(body_group, np.int64)
+        self.pt_group = self.body_group[self.pt_body] if n else np.zeros(0, np.int64)
+        nbod = len(self.body_group)
+        self.body_mass = np.zeros(nbod)
+        for c in components:
+            if hasattr(c, "mass"):
+                self.body_mass[c.body_index] = c.mass[:, 0]
+        self.seg_of_a = np.full(n, -1, np.int64)
+        self.seg_of_b = np.full(n, -1, np.int64)
+        self.seg_of_a[self.seg[:, 0]] = np.arange(len(self.seg))
+        self.seg_of_b[self.seg[:, 1]] = np.arange(len(self.seg))
+
+        # laws: every contact entry gives one Mohr-Coulomb law (czm: its after-break law)
+        g = len(group_names)
+        gid = {name: k for k, name in enumerate(group_names)}
+        self.pair_law = np.full((max(g, 1), max(g, 1)), -1, np.int64)
+        kn, kt, mu, zeta = [], [], [], []
+        self.czm_laws = []
+        for j, ct in enumerate(contacts):
+            a, b = (gid[x] for x in ct["between"])
+            self.pair_law[a, b] = self.pair_law[b, a] = j
+            if ct["law"] == "mohr-coulomb":
+                kn.append(ct["k_n"]); kt.append(ct.get("k_t", ct["k_n"]))
+                mu.append(ct["mu"]); zeta.append(ct.get("damping", 0.0))
+            else:
+                ab = ct.get("after_break", {})
+                kn.append(ct["k0"]); kt.append(ct["k0"])
+                mu.append(ab.get("mu", 0.3)); zeta.append(ab.get("damping", 0.0))
+                self.czm_laws.append(j)
+        self.law_kn = np.array(kn, float)
+        self.law_kt = np.array(kt, float)
+        self.law_mu = np.array(mu, float)
+        self.law_zeta = np.array(zeta, float)
+        self.max_zeta = float(self.law_zeta.max()) if len(zeta) else 0.0
+        self.active = bool(len(contacts)) and n > 0
+
+    # ------------------------------------------------------------------------------
+    def init_state(self, comp_states):
+        n = self.n_points
+        st = {
+            "x": np.zeros((n, 2)),
+            "v": np.zeros((n, 2)),
+            "f": np.zeros((n, 2)),
+            "x_ref": np.zeros((n, 2)),
+            "energy": np.zeros(3),  # stored, friction, damping
+            "diss": np.zeros(2),    # accumulated friction, damping dissipation
+            "n_rebuilds": np.zeros(1, np.int64),
+        }
+        self.gather_kinematics(st, comp_states)
+        self._finish_setup(st)
+        self.rebuild(st)
+        return st
+
+    def _finish_setup(self, st):
+        x = st["x"]
+        n = self.n_points
+        nbod = len(self.body_group)
+        if n == 0 or len(self.seg) == 0:
+            self.skin = 0.0
+            self.body_rank = np.arange(nbod, dtype=np.int64)
+            return
+        d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
+        d[:, 0] = min_image_np(d[:, 0], self.period)
+        slen = np.linalg.norm(d, axis=1)
+        sb = self.pt_body[self.seg[:, 0]]
+        cnt = np.bincount(sb, minlength=nbod).astype(float)
+        perim = np.bincount(sb, weights=slen, minlength=nbod)
+        mean_len = np.divide(perim, cnt, out=np.full(nbod, np.inf), where=cnt > 0)
+        # one pass per body pair: the finer boundary (then the smaller body) is the node side
+        order = np.lexsort((np.arange(nbod), perim, np.round(mean_len, 12)))
+        self.body_rank = np.empty(nbod, np.int64)
+        self.body_rank[order] = np.arange(nbod)
+        self.skin = 0.5 * float(mean_len[np.isfinite(mean_len)].min())
+        self.max_cells = 4 * (n + len(self.seg)) + 64
+
+    # ------------------------------------------------------------------------------
+    def gather_kinematics(self, st, comp_states):
+        for c, cs in zip(self.components, comp_states):
+            sl = slice(c.point_offset, c.point_offset + c.n_boundary)
+            c.boundary_kinematics(cs, st["x"][sl], st["v"][sl])
+
+    def scatter_forces(self, st, comp_states):
+        for c, cs in zip(self.components, comp_states):
+            sl = slice(c.point_offset, c.point_offset + c.n_boundary)
+            c.add_boundary_forces(cs, st["f"][sl])
+
+    def needs_rebuild(self, st):
+        if not self.active:
+            return False
+        disp = max_displacement(st["x"], st["x_ref"], self.period)
+        return 2.0 * disp > self.REBUILD_FRACTION * self.skin
+
+    def rebuild(self, st):
+        """New candidate lists; contact history carried over by (point, body) key."""
+        if not self.active:
+            st["grp_pt"] = np.zeros(0, np.int64)
+            return
+        cnt = np.zeros(1, np.int64)
+        x = st["x"]
+        d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
+        d[:, 0] = min_image_np(d[:, 0], self.period)
+        lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
+        cell = (self.skin + 0.5 * lmax) * 1.000001
+        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, self.body_rank,
+                                             self.pair_law, self.period, self.skin, cell,
+                                             self.max_cells, cnt)
+        ng = np.zeros(1, np.int64)
+        start, gpt, gbody = candidate_groups(cand_pt, cand_seg, self.seg, self.pt_body, ng)
+        nbod = len(self.body_group)
+        new_key = gpt * nbod + gbody
+        slip = np.zeros(len(gpt))
+        if "grp_key" in st and len(st["grp_key"]):
+            old_key = st["grp_key"]
+            pos = np.searchsorted(old_key, new_key)
+            pos = np.minimum(pos, len(old_key) - 1)
+            hit = old_key[pos] == new_key
+            slip[hit] = st["g_slip"][pos[hit]]
+        g = len(gpt)
+        st.update({
+            "cand_seg": cand_seg, "grp_start": start, "grp_pt": gpt, "grp_body": gbody,
+            "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip,
+            "g_seg": np.full(g, -1, np.int64), "g_xi": np.zeros(g), "g_gap": np.zeros(g),
+            "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_fn": np.zeros(g), "g_ft": np.zeros(g),
+        })
+        self.body_clen = np.zeros(nbod)
+        st["x_ref"][:] = x
+        st["n_rebuilds"][0] += 1
+
+    def compute(self, st, dt):
+        """Contact forces of this step into ``st["f"]`` (zeroed first)."""
+        st["f"][:] = 0.0
+        if not self.active or len(st["grp_pt"]) == 0:
+            st["energy"][0] = 0.0
+            return
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], st["grp_pt"],
+                       st["cand_seg"], self.period, True, st["g_seg"], st["g_xi"], st["g_gap"],
+                       st["g_len"], st["g_n"])
+        e = np.zeros(3)
+        mohr_coulomb_forces(dt, st["x"], st["v"], self.seg, self.pt_body, self.pt_group, self.pt_rigid,
+                            self.pt_inv_mass, self.body_mass, st["grp_pt"], st["grp_body"], st["grp_skip"],
+                            self.pair_law, self.law_kn, self.law_kt, self.law_mu, self.law_zeta,
+                            st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], self.body_clen,
+                            st["g_slip"], st["g_fn"], st["g_ft"], st["f"], e)
+        st["energy"][0] = e[0]
+        st["diss"][0] += e[1]
+        st["diss"][1] += e[2]
+
+    def active_contacts(self, st):
+        """Active contacts of the last step: position (m, 2), normal and tangential force
+        (N/m), bodies (m, 2) (point side, segment side)."""
+        if not self.active or len(st.get("grp_pt", ())) == 0:
+            return {"position": np.zeros((0, 2)), "normal_force": np.zeros(0),
+                    "tangential_force": np.zeros(0), "bodies": np.zeros((0, 2), np.int64)}
+        m = st["g_fn"] != 0.0
+        gpt = st["grp_pt"][m]
+        return {"position": st["x"][gpt].copy(), "normal_force": st["g_fn"][m].copy(),
+                "tangential_force": st["g_ft"][m].copy(),
+                "bodies": np.column_stack([self.pt_body[gpt], st["grp_body"][m]])}
+
+    # ------------------------------------------------------------------------------
+    def contact_records(self, st):
+        """Every candidate group as a potential contact spring, for the time-step estimate.
+
+        Returns a dict: ``count``; ``a_point, a_body, b_body, b_point0, b_point1`` (int64);
+        ``xi``; ``a_x, x_c, normal`` (count, 2); ``k_n, k_t`` (N/m/µm: law stiffness times the
+        point's tributary length); ``a_w, b_w`` translational inverse masses of the two sides.
+        """
+        gpt = st.get("grp_pt", np.zeros(0, np.int64))
+        g = len(gpt)
+        rec = {"count": g}
+        if g == 0:
+            return rec
+        seg_ = np.full(g, -1, np.int64)
+        xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], gpt,
+                       st["cand_seg"], self.period, False, seg_, xi, gap, ln, nrm)
+        x = st["x"]
+        trib = ln  # projected tributary, as the force uses it
+        a0 = self.seg[seg_, 0]
+        a1 = self.seg[seg_, 1]
+        xc = np.clip(xi, 0.0, 1.0)
+        dseg = x[a1] - x[a0]
+        dseg[:, 0] = min_image_np(dseg[:, 0], self.period)
+        law = self.pair_law[self.pt_group[gpt], self.pt_group[a0]]
+        wb = (1 - xc) * self.pt_inv_mass[a0] + xc * self.pt_inv_mass[a1]
+        rec.update({
+            "a_point": gpt, "a_body": self.pt_body[gpt], "b_body": st["grp_body"],
+            "b_point0": a0, "b_point1": a1, "xi": xc, "a_x": x[gpt].copy(),
+            "x_c": x[a0] + xc[:, None] * dseg, "normal": nrm,
+            "k_n": self.law_kn[law] * trib, "k_t": self.law_kt[law] * trib,
+            "a_w": self.pt_inv_mass[gpt], "b_w": wb,
+        })
+        return rec
+
+
+def min_image_np(dx, period):
+    """Minimum-image x-differences (numpy), ``period`` 0 for none."""
+    if period > 0.0:
+        return dx - period * np.floor(dx / period + 0.5)
+    return dx

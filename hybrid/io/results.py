@@ -1,0 +1,177 @@
+"""HDF5 result files, schema v1 (CASE_FORMAT.md): written frame by frame, SWMR-readable.
+
+Every dataset exists from the start and grows along its first axis; the file is flushed
+after every frame, so a crash loses at most the frames since the last flush and a reader
+may follow the run with ``h5py.File(path, "r", swmr=True)``.
+"""
+
+import os
+
+import h5py
+import numpy as np
+
+from ..units import UNITS_LINE
+
+__all__ = ["ResultWriter", "read_summary", "ENERGY_KEYS"]
+
+ENERGY_KEYS = ("kinetic", "elastic", "contact", "dissipated", "removed", "external_work")
+
+
+def _grow(ds, row):
+    n = ds.shape[0]
+    ds.resize(n + 1, axis=0)
+    ds[n] = row
+
+
+class ResultWriter:
+    """Write a run's frames to an HDF5 file.
+
+    Parameters
+    ----------
+    path : str
+    model : hybrid.model.Model
+    state : hybrid.state.State
+    version : str
+    """
+
+    def __init__(self, path, model, state, version):
+        self.path = path
+        self.model = model
+        f = h5py.File(path, "w", libver="latest")
+        self.f = f
+        case = model.case
+        f.attrs["schema_version"] = 1
+        f.attrs["hybrid_version"] = version
+        f.attrs["units"] = UNITS_LINE
+        f.attrs["case"] = case.text
+        f.attrs["seed"] = int(case.run.get("seed", 0))
+        f.create_dataset("time", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        for k in ENERGY_KEYS:
+            f.create_dataset(f"energy/{k}", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        self.rigid = model.component("rigid")
+        self.rigid_ds = []
+        if self.rigid is not None:
+            for name in self.rigid.names:
+                g = f.create_group(f"bodies/{name}")
+                ds = {}
+                for key, shape in (("position", (2,)), ("velocity", (2,)), ("angle", ()),
+                                   ("angular_velocity", ()), ("force", (2,))):
+                    ds[key] = g.create_dataset(key, (0,) + shape, maxshape=(None,) + shape,
+                                               dtype="f8", chunks=(64,) + shape)
+                self.rigid_ds.append(ds)
+        self.node_ds = {}
+        fields = case.output.get("fields", [])
+        for comp, cs in zip(model.components, state.comp):
+            if not hasattr(comp, "node_output"):
+                continue
+            ref = comp.node_reference()
+            out = comp.node_output(cs, fields)
+            for group, arrs in out.items():
+                g = f.require_group(f"nodes/{group}")
+                g.create_dataset("reference_position", data=ref[group])
+                for key, a in arrs.items():
+                    a = np.asarray(a)
+                    self.node_ds[(group, key)] = g.create_dataset(
+                        key, (0,) + a.shape, maxshape=(None,) + a.shape, dtype=a.dtype,
+                        chunks=(1,) + a.shape)
+        self.load_ds = []
+        for k in range(len(case.loads)):
+            self.load_ds.append(f.create_dataset(f"loads/{k}/reaction", (0, 2), maxshape=(None, 2),
+                                                 dtype="f8", chunks=(256, 2)))
+        self.wear_ds = {}
+        if case.wear is not None:
+            for key in ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected"):
+                self.wear_ds[key] = f.create_dataset(f"wear/{key}", (0,), maxshape=(None,),
+                                                     dtype="f8", chunks=(256,))
+        self.contacts = bool(case.output.get("contacts", False))
+        if self.contacts:
+            f.create_dataset("contacts/offset", data=np.zeros(1, np.int64), maxshape=(None,), chunks=(256,))
+            f.create_dataset("contacts/position", (0, 2), maxshape=(None, 2), dtype="f8", chunks=(4096, 2))
+            f.create_dataset("contacts/normal_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
+            f.create_dataset("contacts/tangential_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
+            f.create_dataset("contacts/bodies", (0, 2), maxshape=(None, 2), dtype="i8", chunks=(4096, 2))
+        f.swmr_mode = True
+        self.n_frames = 0
+
+    def frame(self, state, energies, reactions, wear=None):
+        """Append one frame.
+
+        Parameters
+        ----------
+        state : State
+        energies : dict of float (ENERGY_KEYS)
+        reactions : (n_loads, 2) float, N/m
+        wear : dict of float, optional
+        """
+        f = self.f
+        _grow(f["time"], state.t)
+        for k in ENERGY_KEYS:
+            _grow(f[f"energy/{k}"], energies[k])
+        if self.rigid is not None:
+            cs = state.comp[self.model.components.index(self.rigid)]
+            q, u, fi = cs["q"], cs["u"], cs["f_if"]
+            for b, ds in enumerate(self.rigid_ds):
+                _grow(ds["position"], q[b, :2])
+                _grow(ds["velocity"], u[b, :2])
+                _grow(ds["angle"], q[b, 2])
+                _grow(ds["angular_velocity"], u[b, 2])
+                _grow(ds["force"], fi[b, :2])
+        if self.node_ds:
+            fields = self.model.case.output.get("fields", [])
+            for comp, cs in zip(self.model.components, state.comp):
+                if hasattr(comp, "node_output"):
+                    for group, arrs in comp.node_output(cs, fields).items():
+                        for key, a in arrs.items():
+                            _grow(self.node_ds[(group, key)], a)
+        for k, ds in enumerate(self.load_ds):
+            _grow(ds, reactions[k])
+        if wear is not None:
+            for key, ds in self.wear_ds.items():
+                _grow(ds, wear[key])
+        if self.contacts:
+            rec = self.model.interface.active_contacts(state.iface)
+            off = f["contacts/offset"]
+            m0 = int(off[-1])
+            m = len(rec["normal_force"])
+            for key in ("position", "normal_force", "tangential_force", "bodies"):
+                ds = f[f"contacts/{key}"]
+                ds.resize(m0 + m, axis=0)
+                ds[m0:] = rec[key]
+            _grow(off, m0 + m)
+        self.n_frames += 1
+        f.flush()
+
+    def close(self, stats):
+        """Write ``/stats`` attributes and close the file."""
+        g = self.f.require_group("stats")
+        for k, v in stats.items():
+            g.attrs[k] = v
+        self.f.flush()
+        self.f.close()
+
+
+def read_summary(path):
+    """Frames, steps, dt, wall time and the energy balance of a result file.
+
+    Returns
+    -------
+    dict
+    """
+    if not os.path.exists(path):
+        raise FileNotFoundError(path)
+    with h5py.File(path, "r", swmr=True) as f:
+        t = f["time"][:]
+        e = {k: f[f"energy/{k}"][:] for k in ENERGY_KEYS}
+        stats = dict(f["stats"].attrs) if "stats" in f else {}
+        attrs = dict(f.attrs)
+    bal = e["kinetic"] + e["elastic"] + e["contact"] + e["dissipated"] + e["removed"] - e["external_work"]
+    scale = max(np.max(np.abs(np.concatenate([v for v in e.values()] + [bal]))) if len(t) else 0.0, 1e-300)
+    return {
+        "frames": len(t),
+        "t_end": float(t[-1]) if len(t) else 0.0,
+        "stats": stats,
+        "schema_version": int(attrs.get("schema_version", 0)),
+        "hybrid_version": str(attrs.get("hybrid_version", "")),
+        "energy_last": {k: float(v[-1]) for k, v in e.items()} if len(t) else {},
+        "balance_error": float(np.max(np.abs(bal - bal[0])) / scale) if len(t) else 0.0,
+    }

@@ -1,0 +1,224 @@
+"""Node-to-segment Mohr-Coulomb contact over the candidate groups of the interface.
+
+A *group* is one (boundary point i of body A, body B) pair with its candidate segments of B.
+Each step the closest segment onto which i projects is the contact segment; if i lies
+behind it (negative gap), the penalty law acts.  The force on i is ``l (p_n n + p_t t)``,
+``l`` the tributary length of i projected on the segment, and its reaction goes to the
+segment's end points with the linear weights (1 - xi, xi): action equals reaction, and the
+moment of the pair is the tangential force times the gap.  Serial loops: the accumulation
+order is fixed, so results do not depend on the number of threads.
+"""
+
+import numpy as np
+from numba import njit
+
+from .detection import min_image
+
+__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups"]
+
+
+@njit(cache=True)
+def candidate_groups(cand_pt, cand_seg, seg, pt_body, out_n):
+    """Split sorted candidates into (point, body) groups.
+
+    Returns
+    -------
+    grp_start : (g + 1,) int64, candidate offsets
+    grp_pt, grp_body : (g,) int64
+    """
+    m = cand_pt.shape[0]
+    start = np.empty(m + 1, np.int64)
+    gpt = np.empty(m, np.int64)
+    gbody = np.empty(m, np.int64)
+    g = 0
+    for c in range(m):
+        i = cand_pt[c]
+        b = pt_body[seg[cand_seg[c], 0]]
+        if g == 0 or i != gpt[g - 1] or b != gbody[g - 1]:
+            start[g] = c
+            gpt[g] = i
+            gbody[g] = b
+            g += 1
+    start[g] = m
+    out_n[0] = g
+    return start[: g + 1].copy(), gpt[:g].copy(), gbody[:g].copy()
+
+
+@njit(cache=True)
+def group_geometry(x, seg, seg_of_a, seg_of_b, grp_start, grp_pt, cand_seg, period,
+                   projecting_only, g_seg, g_xi, g_gap, g_len, g_n):
+    """Contact geometry of every group: closest segment, parameter, gap, tributary length.
+
+    Parameters
+    ----------
+    projecting_only : bool
+        True: only segments onto which the point projects (0 <= xi <= 1) qualify, and a
+        group without one gets ``g_seg = -1``.  False (time-step estimate): the closest
+        segment by distance.
+    g_seg : (g,) int64, out
+    g_xi, g_gap, g_len : (g,) float, out: parameter on the segment, signed gap (µm, < 0
+        penetration), tributary length of the point projected on the segment (µm)
+    g_n : (g, 2) float, out: outward unit normal of the segment
+    """
+    ng = grp_pt.shape[0]
+    for g in range(ng):
+        i = grp_pt[g]
+        best = -1
+        bd = np.inf
+        bxi = 0.0
+        bgap = 0.0
+        for c in range(grp_start[g], grp_start[g + 1]):
+            s = cand_seg[c]
+            a = seg[s, 0]
+            b = seg[s, 1]
+            dx = min_image(x[b, 0] - x[a, 0], period)
+            dy = x[b, 1] - x[a, 1]
+            rx = min_image(x[i, 0] - x[a, 0], period)
+            ry = x[i, 1] - x[a, 1]
+            l2 = dx * dx + dy * dy
+            xi = (rx * dx + ry * dy) / l2
+            if projecting_only:
+                if xi < 0.0 or xi > 1.0:
+                    continue
+                d = abs(rx * dy - ry * dx) / np.sqrt(l2)
+            else:
+                xc = min(max(xi, 0.0), 1.0)
+                ex = rx - xc * dx
+                ey = ry - xc * dy
+                d = np.sqrt(ex * ex + ey * ey)
+            if d < bd:
+                bd = d
+                best = s
+                bxi = xi
+                bgap = (rx * dy - ry * dx) / np.sqrt(l2)
+        g_seg[g] = best
+        if best < 0:
+            g_gap[g] = np.inf
+            continue
+        a = seg[best, 0]
+        b = seg[best, 1]
+        dx = min_image(x[b, 0] - x[a, 0], period)
+        dy = x[b, 1] - x[a, 1]
+        ln = np.sqrt(dx * dx + dy * dy)
+        tx = dx / ln
+        ty = dy / ln
+        g_n[g, 0] = ty
+        g_n[g, 1] = -tx
+        g_xi[g] = bxi
+        g_gap[g] = bgap
+        # tributary: half of each adjacent segment of i, projected on the contact tangent
+        trib = 0.0
+        sp = seg_of_b[i]
+        if sp >= 0:
+            p = seg[sp, 0]
+            ex = min_image(x[i, 0] - x[p, 0], period)
+            ey = x[i, 1] - x[p, 1]
+            trib += 0.5 * abs(ex * tx + ey * ty)
+        sn = seg_of_a[i]
+        if sn >= 0:
+            q = seg[sn, 1]
+            ex = min_image(x[q, 0] - x[i, 0], period)
+            ey = x[q, 1] - x[i, 1]
+            trib += 0.5 * abs(ex * tx + ey * ty)
+        g_len[g] = trib
+
+
+@njit(cache=True)
+def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass, body_mass,
+                        grp_pt, grp_body, grp_skip, pair_law, law_kn, law_kt, law_mu, law_zeta,
+                        g_seg, g_xi, g_gap, g_len, g_n, body_clen,
+                        g_slip, g_fn, g_ft, f, energy):
+    """Mohr-Coulomb penalty forces of all groups for one step.
+
+    Parameters
+    ----------
+    dt : float, µs (the step: slip increments are v_t dt)
+    x, v : (n, 2) float, boundary points, µm and m/s
+    pt_rigid : (n,) bool; pt_inv_mass : (n,) float; body_mass : (n_bodies,) float
+    grp_skip : (g,) bool, groups carried by an intact cohesive bond
+    law_* : (n_laws,) float: k_n, k_t (MPa/µm), mu, damping ratio
+    body_clen : (n_bodies,) float, scratch: contact length per body this step
+    g_slip : (g,) float, elastic tangential slip (µm), history, updated
+    g_fn, g_ft : (g,) float, out: normal and tangential force of the group (N/m)
+    f : (n, 2) float, accumulated forces on boundary points (N/m)
+    energy : (3,) float: [0] stored (set), [1] friction dissipation, [2] damping
+        dissipation (accumulated), µJ/m
+    """
+    ng = grp_pt.shape[0]
+    for g in range(ng):
+        if g_seg[g] >= 0 and g_gap[g] < 0.0 and not grp_skip[g]:
+            body_clen[pt_body[grp_pt[g]]] += g_len[g]
+            body_clen[grp_body[g]] += g_len[g]
+    stored = 0.0
+    for g in range(ng):
+        g_fn[g] = 0.0
+        g_ft[g] = 0.0
+        s = g_seg[g]
+        if s < 0 or g_gap[g] >= 0.0 or grp_skip[g]:
+            g_slip[g] = 0.0
+            continue
+        i = grp_pt[g]
+        a = seg[s, 0]
+        b = seg[s, 1]
+        law = pair_law[pt_group[i], pt_group[a]]
+        kn = law_kn[law]
+        kt = law_kt[law]
+        l = g_len[g]
+        if l <= 0.0:
+            continue
+        pen = -g_gap[g]
+        xi = g_xi[g]
+        nx = g_n[g, 0]
+        ny = g_n[g, 1]
+        tx = -ny
+        ty = nx
+        vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
+        vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
+        vn = vrx * nx + vry * ny  # > 0 separating
+        vt = vrx * tx + vry * ty
+        pn = kn * pen
+        zeta = law_zeta[law]
+        cd = 0.0
+        if zeta > 0.0:
+            # effective masses: a rigid body's mass is shared by contact length
+            if pt_rigid[i]:
+                wi = 0.0 if pt_inv_mass[i] == 0.0 else body_clen[pt_body[i]] / (body_mass[pt_body[i]] * l)
+            else:
+                wi = pt_inv_mass[i]
+            if pt_rigid[a]:
+                ws = 0.0 if pt_inv_mass[a] == 0.0 else body_clen[grp_body[g]] / (body_mass[grp_body[g]] * l)
+            else:
+                ws = (1.0 - xi) * pt_inv_mass[a] + xi * pt_inv_mass[b]
+            if wi + ws > 0.0:
+                cd = 2.0 * zeta * np.sqrt(kn * l / (wi + ws)) / l  # per unit length
+            pn -= cd * vn
+        if pn < 0.0:
+            pn = 0.0
+        elif cd > 0.0:
+            energy[2] += cd * vn * vn * l * dt
+        # tangential spring with Coulomb cap
+        st = g_slip[g] + vt * dt
+        pt = -kt * st
+        cap = law_mu[law] * pn
+        if abs(pt) > cap:
+            pt_c = cap if pt > 0.0 else -cap
+            s_new = -pt_c / kt
+            energy[1] += cap * abs(st - s_new) * l
+            pt = pt_c
+            st = s_new
+        g_slip[g] = st
+        stored += 0.5 * kn * pen * pen * l + 0.5 * kt * st * st * l
+        fx = l * (pn * nx + pt * tx)
+        fy = l * (pn * ny + pt * ty)
+        f[i, 0] += fx
+        f[i, 1] += fy
+        f[a, 0] -= (1.0 - xi) * fx
+        f[a, 1] -= (1.0 - xi) * fy
+        f[b, 0] -= xi * fx
+        f[b, 1] -= xi * fy
+        g_fn[g] = pn * l
+        g_ft[g] = pt * l
+    energy[0] = stored
+    for g in range(ng):
+        body_clen[pt_body[grp_pt[g]]] = 0.0
+        body_clen[grp_body[g]] = 0.0

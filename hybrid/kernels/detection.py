@@ -1,0 +1,203 @@
+"""Broad and narrow phase of node-to-segment detection: cell lists, linear in the node count.
+
+Segments are binned by their midpoint into cells of size ``c >= skin + L_max / 2``: a point
+within ``skin`` of a segment then lies within ``c`` of its midpoint, so scanning the 3 x 3
+cells around a point finds every segment within ``skin``.  x may be periodic (period > 0).
+"""
+
+import numpy as np
+from numba import njit
+
+__all__ = ["build_candidates", "max_displacement", "min_image"]
+
+
+@njit(cache=True, inline="always")
+def min_image(dx, period):
+    if period > 0.0:
+        return dx - period * np.floor(dx / period + 0.5)
+    return dx
+
+
+@njit(cache=True)
+def max_displacement(x, x_ref, period):
+    """Largest distance (µm) any point moved since ``x_ref`` (minimum image in x)."""
+    m = 0.0
+    for i in range(x.shape[0]):
+        dx = min_image(x[i, 0] - x_ref[i, 0], period)
+        dy = x[i, 1] - x_ref[i, 1]
+        d2 = dx * dx + dy * dy
+        if d2 > m:
+            m = d2
+    return np.sqrt(m)
+
+
+@njit(cache=True)
+def _point_segment(px, py, ax, ay, bx, by, period):
+    """Signed gap, parameter and squared distance of point p to segment a->b (material left)."""
+    dx = min_image(bx - ax, period)
+    dy = by - ay
+    rx = min_image(px - ax, period)
+    ry = py - ay
+    l2 = dx * dx + dy * dy
+    xi = (rx * dx + ry * dy) / l2
+    xc = xi
+    if xc < 0.0:
+        xc = 0.0
+    elif xc > 1.0:
+        xc = 1.0
+    ex = rx - xc * dx
+    ey = ry - xc * dy
+    inv_l = 1.0 / np.sqrt(l2)
+    gap = (rx * dy - ry * dx) * inv_l  # r . n with n = (dy, -dx) / l (outward: right of a->b)
+    return gap, xi, ex * ex + ey * ey
+
+
+@njit(cache=True)
+def build_candidates(x, seg, pt_body, pt_group, body_rank, pair_law, period, skin, cell,
+                     max_cells, out_count):
+    """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
+
+    A pair is kept only when the point's body ranks below the segment's body
+    (``body_rank``): one pass per body pair, the finer boundary against the coarser one.
+
+    Parameters
+    ----------
+    x : (n, 2) float, µm
+    seg : (s, 2) int64
+    pt_body, pt_group : (n,) int64
+    body_rank : (n_bodies,) int64
+    pair_law : (g, g) int64, law index or -1
+    period : float, µm (0: not periodic)
+    skin : float, µm
+    cell : float, µm, minimum cell size
+    max_cells : int64, cap on the number of cells (cells grow when it is exceeded)
+    out_count : (1,) int64, out: number of candidates
+
+    Returns
+    -------
+    cand_pt, cand_seg : (m,) int64, sorted by point, then segment body, then segment
+    """
+    n = x.shape[0]
+    ns = seg.shape[0]
+    mid = np.empty((ns, 2))
+    for s in range(ns):
+        a = seg[s, 0]
+        b = seg[s, 1]
+        dx = min_image(x[b, 0] - x[a, 0], period)
+        mid[s, 0] = x[a, 0] + 0.5 * dx
+        mid[s, 1] = 0.5 * (x[a, 1] + x[b, 1])
+        if period > 0.0:
+            mid[s, 0] -= period * np.floor(mid[s, 0] / period)
+    # bounds
+    xlo = 0.0
+    xhi = period
+    if period <= 0.0:
+        xlo = np.inf
+        xhi = -np.inf
+        for i in range(n):
+            xlo = min(xlo, x[i, 0])
+            xhi = max(xhi, x[i, 0])
+    ylo = np.inf
+    yhi = -np.inf
+    for i in range(n):
+        ylo = min(ylo, x[i, 1])
+        yhi = max(yhi, x[i, 1])
+    if n == 0 or ns == 0:
+        out_count[0] = 0
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    while True:
+        nx = max(1, int((xhi - xlo) / cell)) if period > 0.0 else int((xhi - xlo) / cell) + 1
+        ny = int((yhi - ylo) / cell) + 1
+        if nx * ny <= max_cells:
+            break
+        cell *= 1.5
+    wx = (xhi - xlo) / nx if period > 0.0 else cell
+    # counting sort of segments by cell
+    seg_cell = np.empty(ns, np.int64)
+    count = np.zeros(nx * ny + 1, np.int64)
+    for s in range(ns):
+        cx = int((mid[s, 0] - xlo) / wx)
+        cy = int((mid[s, 1] - ylo) / cell)
+        cx = min(max(cx, 0), nx - 1)
+        cy = min(max(cy, 0), ny - 1)
+        c = cy * nx + cx
+        seg_cell[s] = c
+        count[c + 1] += 1
+    for c in range(nx * ny):
+        count[c + 1] += count[c]
+    order = np.empty(ns, np.int64)
+    fill = count[:-1].copy()
+    for s in range(ns):
+        c = seg_cell[s]
+        order[fill[c]] = s
+        fill[c] += 1
+    # neighbour columns, deduplicated for small periodic domains
+    ncol = 3 if nx >= 3 else nx
+    skin2 = skin * skin
+    # two passes: count, then fill
+    per_pt = np.zeros(n + 1, np.int64)
+    for pas in range(2):
+        if pas == 1:
+            for i in range(n):
+                per_pt[i + 1] += per_pt[i]
+            cand_pt = np.empty(per_pt[n], np.int64)
+            cand_seg = np.empty(per_pt[n], np.int64)
+        for i in range(n):
+            bi = pt_body[i]
+            gi = pt_group[i]
+            px = x[i, 0]
+            if period > 0.0:
+                px -= period * np.floor(px / period)
+            cx = int((px - xlo) / wx)
+            cy = int((x[i, 1] - ylo) / cell)
+            cx = min(max(cx, 0), nx - 1)
+            cy = min(max(cy, 0), ny - 1)
+            k = per_pt[i] if pas == 1 else 0
+            start = k
+            for oy in range(-1, 2):
+                yy = cy + oy
+                if yy < 0 or yy >= ny:
+                    continue
+                for oc in range(ncol):
+                    if ncol == 3:
+                        xx = cx + oc - 1
+                    else:
+                        xx = oc
+                    if period > 0.0:
+                        xx = xx % nx
+                    elif xx < 0 or xx >= nx:
+                        continue
+                    c = yy * nx + xx
+                    for q in range(count[c], count[c + 1]):
+                        s = order[q]
+                        a = seg[s, 0]
+                        bj = pt_body[a]
+                        if bj == bi or body_rank[bi] > body_rank[bj]:
+                            continue
+                        if pair_law[gi, pt_group[a]] < 0:
+                            continue
+                        b = seg[s, 1]
+                        gap, xi, d2 = _point_segment(x[i, 0], x[i, 1], x[a, 0], x[a, 1],
+                                                     x[b, 0], x[b, 1], period)
+                        if d2 > skin2:
+                            continue
+                        if pas == 0:
+                            k += 1
+                        else:
+                            cand_pt[k] = i
+                            cand_seg[k] = s
+                            k += 1
+            if pas == 0:
+                per_pt[i + 1] = k
+            else:
+                # insertion sort of this point's candidates by (segment body, segment)
+                for u in range(start + 1, k):
+                    sv = cand_seg[u]
+                    key = pt_body[seg[sv, 0]] * ns + sv
+                    w = u - 1
+                    while w >= start and pt_body[seg[cand_seg[w], 0]] * ns + cand_seg[w] > key:
+                        cand_seg[w + 1] = cand_seg[w]
+                        w -= 1
+                    cand_seg[w + 1] = sv
+    out_count[0] = per_pt[n]
+    return cand_pt, cand_seg

@@ -1,0 +1,197 @@
+"""Polygon geometry for rigid bodies: exact mass properties and boundary points.
+
+All functions are pure and work on ``(n, 2)`` float arrays of counter-clockwise vertices (µm).
+"""
+
+import numpy as np
+
+__all__ = [
+    "polygon_area",
+    "polygon_mass_properties",
+    "shape_polygon",
+    "sample_contour",
+    "sample_chain",
+    "polygon_is_simple",
+    "polygons_overlap",
+]
+
+
+def polygon_area(v):
+    """Signed area of a polygon (positive when counter-clockwise).
+
+    Parameters
+    ----------
+    v : (n, 2) float, µm
+
+    Returns
+    -------
+    float, µm^2
+    """
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def polygon_mass_properties(v):
+    """Exact area, centroid and polar second moment about the centroid of a polygon.
+
+    Parameters
+    ----------
+    v : (n, 2) float, µm, counter-clockwise
+
+    Returns
+    -------
+    area : float, µm^2
+    centroid : (2,) float, µm
+    j_c : float, µm^4
+        Polar second moment of area about the centroid; the moment of inertia per unit
+        thickness is ``density * j_c``.
+    """
+    v = np.asarray(v, dtype=float)
+    # shift to a local origin first: the formulas lose digits far from the origin
+    o = v.mean(axis=0)
+    p = v - o
+    x0, y0 = p[:, 0], p[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    cross = x0 * y1 - x1 * y0
+    area = 0.5 * cross.sum()
+    cx = ((x0 + x1) * cross).sum() / (6.0 * area)
+    cy = ((y0 + y1) * cross).sum() / (6.0 * area)
+    j_o = (cross * (x0 * x0 + x0 * x1 + x1 * x1 + y0 * y0 + y0 * y1 + y1 * y1)).sum() / 12.0
+    j_c = j_o - area * (cx * cx + cy * cy)
+    return float(area), np.array([cx, cy]) + o, float(j_c)
+
+
+def shape_polygon(shape):
+    """Vertices of a normalised case shape (polygon, rectangle or disc n-gon).
+
+    Parameters
+    ----------
+    shape : dict
+        ``{"kind": "polygon", "vertices": ...}``, ``{"kind": "rectangle", "bounds": [x0, y0, x1, y1]}``
+        or ``{"kind": "disc", "center": [x, y], "radius": r, "sides": n}``.
+
+    Returns
+    -------
+    (n, 2) float, µm, counter-clockwise.  A disc is the regular n-gon inscribed in the circle.
+    """
+    kind = shape["kind"]
+    if kind == "polygon":
+        v = np.asarray(shape["vertices"], dtype=float)
+        return v if polygon_area(v) > 0 else v[::-1].copy()
+    if kind == "rectangle":
+        x0, y0, x1, y1 = (float(c) for c in shape["bounds"])
+        return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+    if kind == "disc":
+        c = np.asarray(shape["center"], dtype=float)
+        r = float(shape["radius"])
+        n = int(shape.get("sides", 64))
+        a = 2.0 * np.pi * np.arange(n) / n
+        return c + r * np.column_stack([np.cos(a), np.sin(a)])
+    raise ValueError(f"no polygon for shape kind {kind!r}")
+
+
+def sample_chain(p0, p1, spacing):
+    """Points from ``p0`` (included) towards ``p1`` (excluded) at about ``spacing``.
+
+    Returns
+    -------
+    (m, 2) float, µm, with m = ceil(|p1 - p0| / spacing) >= 1
+    """
+    p0 = np.asarray(p0, float)
+    p1 = np.asarray(p1, float)
+    m = max(1, int(np.ceil(np.linalg.norm(p1 - p0) / spacing - 1e-9)))
+    s = np.arange(m)[:, None] / m
+    return p0 + s * (p1 - p0)
+
+
+def sample_contour(v, spacing):
+    """Boundary points of a closed polygon, every vertex included, at about ``spacing``.
+
+    Parameters
+    ----------
+    v : (n, 2) float, µm, counter-clockwise
+    spacing : float, µm
+
+    Returns
+    -------
+    points : (m, 2) float, µm, counter-clockwise
+    segments : (m, 2) int64, local indices ``a, b`` (closed loop, material on the left)
+    """
+    pts = [sample_chain(v[i], v[(i + 1) % len(v)], spacing) for i in range(len(v))]
+    pts = np.vstack(pts)
+    m = len(pts)
+    seg = np.column_stack([np.arange(m), (np.arange(m) + 1) % m]).astype(np.int64)
+    return pts, seg
+
+
+def polygon_is_simple(v):
+    """True when no two non-adjacent edges of the polygon intersect."""
+    v = np.asarray(v, float)
+    n = len(v)
+    a = v
+    b = np.roll(v, -1, axis=0)
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            if _segments_cross(a[i], b[i], a[j], b[j]):
+                return False
+    return True
+
+
+def _orient(p, q, r):
+    return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+
+
+def _segments_cross(p1, p2, q1, q2):
+    d1 = _orient(q1, q2, p1)
+    d2 = _orient(q1, q2, p2)
+    d3 = _orient(p1, p2, q1)
+    d4 = _orient(p1, p2, q2)
+    return (d1 * d2 < 0) and (d3 * d4 < 0)
+
+
+def polygons_overlap(va, vb, tol=0.0):
+    """True when two simple polygons overlap by more than ``tol`` (µm) in depth.
+
+    Uses edge crossings and vertex containment; polygons that only touch (shared edges,
+    the vertices of one lying on the other's boundary) do not overlap.
+    """
+    va = np.asarray(va, float)
+    vb = np.asarray(vb, float)
+    for p in va:
+        if _depth_inside(p, vb) > tol:
+            return True
+    for p in vb:
+        if _depth_inside(p, va) > tol:
+            return True
+    # edge crossings with both ends outside (e.g. two thin rectangles in a cross)
+    ea, eb = np.roll(va, -1, axis=0), np.roll(vb, -1, axis=0)
+    for i in range(len(va)):
+        for j in range(len(vb)):
+            if _segments_cross(va[i], ea[i], vb[j], eb[j]):
+                mid = 0.5 * (va[i] + ea[i])
+                if _depth_inside(mid, vb) > tol:
+                    return True
+                mid = 0.5 * (vb[j] + eb[j])
+                if _depth_inside(mid, va) > tol:
+                    return True
+    return False
+
+
+def _depth_inside(p, v):
+    """Distance of p to the boundary of polygon v when p is strictly inside, else 0."""
+    x, y = p
+    a = v
+    b = np.roll(v, -1, axis=0)
+    crosses = ((a[:, 1] > y) != (b[:, 1] > y))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xi = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    inside = np.count_nonzero(crosses & (x < xi)) % 2 == 1
+    if not inside:
+        return 0.0
+    d = b - a
+    L2 = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    c = a + t[:, None] * d
+    return float(np.min(np.linalg.norm(c - p, axis=1)))

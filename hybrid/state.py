@@ -1,0 +1,42 @@
+"""Everything a step changes, in one object: a checkpoint is one write of it."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["State"]
+
+
+@dataclass
+class State:
+    """Time, step count, per-component arrays, interface arrays and the energy ledger.
+
+    Attributes
+    ----------
+    t : float, µs
+    step : int
+    dt : float, µs, the current step
+    dt_critical : float, µs, the latest critical-step estimate
+    comp : list of dict of arrays, one per component (same order as ``Model.components``)
+    iface : dict of arrays (boundary arrays, candidate lists, contact history)
+    ledger : dict of float, accumulated energies (µJ/m) not held by the components
+    """
+
+    t: float = 0.0
+    step: int = 0
+    dt: float = 0.0
+    dt_critical: float = np.inf
+    dt_min: float = np.inf
+    comp: list = field(default_factory=list)
+    iface: dict = field(default_factory=dict)
+    ledger: dict = field(default_factory=dict)
+
+    def arrays(self):
+        """Flat mapping ``name -> array`` of every array in the state (for checkpoints)."""
+        out = {}
+        for k, d in enumerate(self.comp):
+            for n, a in d.items():
+                out[f"comp{k}/{n}"] = a
+        for n, a in self.iface.items():
+            out[f"iface/{n}"] = a
+        return out
