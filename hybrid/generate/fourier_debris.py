@@ -1,0 +1,189 @@
+"""``kind = "fourier-debris"``: a layer of angular grains shaped by Fourier descriptors.
+
+Each contour is ``r(theta) = D0 [1 + sum_n D_n cos(n theta - delta_n)]`` with ``D1 = 0``,
+``D2`` (elongation), ``D3`` (irregularity), ``D_n = D3 (n/3)^a`` for ``n = 4..7``, ``D8``
+(roughness) and ``D_n = D8 (n/8)^b`` for ``n = 9..n_max``; the phases ``delta_n`` are uniform
+random. The layer ``x`` times ``y = [y_low, y_high]`` is tessellated into Voronoi cells whose
+areas follow the target grain areas divided by the solid fraction (walls at both ``y`` ends,
+periodic in x); each grain, randomly oriented, is placed in its cell and scaled to
+its target size, or shrunk until it fits inside the (convex) cell (the centre is the one that
+leaves the grain most room, found by a small linear programme), so grains never overlap
+and never cross the layer's walls at t = 0.
+"""
+
+import math
+
+import numpy as np
+from scipy.optimize import linprog
+
+from hybrid.generate import sizes as _sizes
+from hybrid.generate._keys import Checker
+from hybrid.generate.clean import polygon_area
+from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
+
+__all__ = ["validate", "spectrum", "unit_contour", "generate", "expand", "DEFAULT_SIZE"]
+
+DEFAULT_SIZE = {"distribution": "lognormal", "median": 10.0, "cv": 0.3}
+
+
+def validate(table, where):
+    """Check a fourier-debris table and fill its defaults (see docs/generators.md)."""
+    ck = Checker(table, where)
+    out = ck.common("rigid")
+    out["x"] = ck.interval("x", None)
+    out["y"] = ck.interval("y")
+    out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, 0.3)
+    out["solid_fraction"] = ck.number("solid_fraction", 0.5, lo=0.0, lo_open=True, hi=0.85)
+    out["D2"] = ck.number("D2", 0.15, lo=0.0)
+    out["D3"] = ck.number("D3", 0.07, lo=0.0)
+    out["D8"] = ck.number("D8", 0.025, lo=0.0)
+    out["a"] = ck.number("a", -2.0, hi=0.0)
+    out["b"] = ck.number("b", -2.0, hi=0.0)
+    out["n_max"] = ck.number("n_max", 40, lo=8, hi=512, integer=True)
+    v = ck.get("vertices", "auto")
+    if v != "auto":
+        v = ck.number("vertices", lo=2 * out["n_max"] + 1, integer=True)
+    out["vertices"] = v
+    o = ck.get("orientation", "random")
+    if o != "random":
+        o = ck.number("orientation")
+    out["orientation"] = o
+    out["fit_margin"] = ck.number("fit_margin", 0.02, lo=0.0, hi=0.5, hi_open=True)
+    out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
+    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, integer=True)
+    total = float(np.sum(spectrum(out)[2:]))
+    if total >= 1.0:
+        raise ck.error(f"the Fourier amplitudes add up to {total:.3f} >= 1: contours could cross "
+                       "their centre (lower D2, D3, D8 or make a, b more negative)", "D2", out["D2"])
+    ck.finish()
+    return out
+
+
+def spectrum(table):
+    """Relative amplitudes ``D_n`` for ``n = 0..n_max`` (``D_0 = 1``, ``D_1 = 0``)."""
+    n_max = table["n_max"]
+    n = np.arange(n_max + 1, dtype=float)
+    d = np.zeros(n_max + 1)
+    d[0] = 1.0
+    d[2] = table["D2"]
+    d[3] = table["D3"]
+    d[4:8] = table["D3"] * (n[4:8] / 3.0) ** table["a"]
+    d[8] = table["D8"]
+    d[9:] = table["D8"] * (n[9:] / 8.0) ** table["b"]
+    return d
+
+
+def unit_contour(d, phases, m):
+    """Radii of a contour of mean radius 1 at ``theta_k = 2 pi k / m``.
+
+    Parameters
+    ----------
+    d : (n_max + 1,) float, relative amplitudes (:func:`spectrum`)
+    phases : (n_max + 1,) float, rad
+    m : int, number of points
+
+    Returns
+    -------
+    theta : (m,) float, rad
+    r : (m,) float, dimensionless
+    """
+    theta = 2.0 * np.pi * np.arange(m) / m
+    n = np.arange(2, len(d))
+    r = 1.0 + np.cos(np.outer(theta, n) - phases[2:]) @ d[2:]
+    return theta, r
+
+
+def _fit(cell, q):
+    """Largest scale s and centre c with ``c + s q`` inside the convex CCW polygon ``cell``.
+
+    A linear programme in ``(c_x, c_y, s)``: maximise s subject to ``n_e . (c + s q_k) <= n_e . p_e``
+    for every edge e (outward normal n_e, a point p_e) and contour point k. Returns ``(s, c)``.
+    """
+    e = np.roll(cell, -1, axis=0) - cell
+    ln = np.hypot(e[:, 0], e[:, 1])
+    ok = ln > 1e-9 * max(1.0, float(np.max(ln)))
+    nrm = np.column_stack([e[ok, 1], -e[ok, 0]]) / ln[ok, None]  # outward for a CCW polygon
+    rhs = np.einsum("ij,ij->i", nrm, cell[ok])
+    dq = q @ nrm.T  # (m, n_edges)
+    a_ub = np.column_stack([np.tile(nrm, (len(q), 1)), dq.ravel()])
+    b_ub = np.tile(rhs, len(q))
+    res = linprog([0.0, 0.0, -1.0], A_ub=a_ub, b_ub=b_ub, bounds=[(None, None)] * 2 + [(0, None)],
+                  method="highs")
+    if res.status != 0:
+        return 0.0, _centroid(cell)
+    return float(res.x[2]), res.x[:2]
+
+
+def generate(table, run, rng):
+    """Build the debris grains.
+
+    Returns
+    -------
+    polygons : list of (m, 2) float arrays, µm, counter-clockwise
+    info : dict
+        ``histogram_error``, ``iterations``, ``target_sizes`` (µm), ``shrunk`` (grains made
+        smaller than their target to fit their cell), ``solid_fraction`` (achieved), ``cells``.
+    """
+    L = run.get("periodic_x")
+    x = table.get("x")
+    from hybrid.errors import CaseError
+
+    if L is not None and x is not None and abs((x[1] - x[0]) - L) > 1e-9 * L:
+        raise CaseError(f"a periodic layer must span the period ({L} µm)",
+                        table=f"generators ({table['group']})", key="x", value=x)
+    if L is None and x is None:
+        raise CaseError("x = [x0, x1] is required when run.periodic_x is not set",
+                        table=f"generators ({table['group']})", key="x")
+    x0 = 0.0 if x is None else x[0]
+    length = float(L) if L is not None else x[1] - x[0]
+    box = Box(x0, length, table["y"][0], table["y"][1], L is not None)
+    spec, phi = table["size"], table["solid_fraction"]
+    n = max(1, int(round(box.area * phi / (0.25 * math.pi * _sizes.mean_size(spec, 2)))))
+    d = _sizes.stratified_sizes(spec, n, rng)
+    a_grain = 0.25 * math.pi * d * d
+    target = a_grain * box.area / a_grain.sum()
+    seeds = np.column_stack([rng.uniform(x0, x0 + length, n), rng.uniform(box.y_lo, box.y_hi, n)])
+    d99 = float(np.max(d))
+    band = min(length, 3.0 / math.sqrt(phi) * d99) if box.periodic else 3.0 / math.sqrt(phi) * d99
+    seeds, rinfo = relax_to_areas(seeds, target, box, band, tol=table["size_tolerance"],
+                                  max_iter=table["max_iterations"])
+    vertices, cells = tessellate(seeds, box, band)
+    polys_cell = [vertices[r[:, 0]] + np.column_stack([r[:, 1] * length, np.zeros(len(r))]) for r in cells]
+    cell_area = np.array([polygon_area(p) for p in polys_cell])
+    # the k-th largest grain goes to the k-th largest cell
+    d_cell = np.empty(n)
+    d_cell[np.argsort(cell_area)] = np.sort(d)
+    dn = spectrum(table)
+    out, shrunk = [], 0
+    for i, cell in enumerate(polys_cell):
+        m = table["vertices"]
+        if m == "auto":
+            m = int(np.clip(math.ceil(math.pi * d_cell[i] / table["node_spacing"]), 24, 4 * table["n_max"]))
+        phases = rng.uniform(0.0, 2.0 * np.pi, len(dn))
+        psi = rng.uniform(0.0, 2.0 * np.pi) if table["orientation"] == "random" else table["orientation"]
+        theta, r = unit_contour(dn, phases, m)
+        q = np.column_stack([r * np.cos(theta + psi), r * np.sin(theta + psi)])
+        s_target = math.sqrt(0.25 * math.pi * d_cell[i] ** 2 / polygon_area(q))
+        s_fit, c = _fit(cell, q)
+        s_fit *= 1.0 - table["fit_margin"]
+        if s_fit < s_target:
+            shrunk += 1
+        out.append(c + min(s_target, s_fit) * q)
+    info = {"target_sizes": np.sort(d), "shrunk": shrunk, "cells": polys_cell,
+            "solid_fraction": float(sum(polygon_area(p) for p in out) / box.area), **rinfo}
+    return out, info
+
+
+def _centroid(p):
+    x, y = p[:, 0], p[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (3.0 * cr.sum())
+
+
+def expand(table, run, rng):
+    """The grains as normalized body dicts (see :func:`hybrid.generate.expand`)."""
+    from hybrid.generate.voronoi_matrix import _body
+
+    polys, _ = generate(table, run, rng)
+    return [_body(table, i, p) for i, p in enumerate(polys)]

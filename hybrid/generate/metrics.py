@@ -1,0 +1,128 @@
+"""Measurements on generated samples: bonded boundary, overlaps, sizes, Fourier spectra.
+
+Used by the tests, the verification suite and ``benchmarks/generate_report.py``; none of it
+runs during a simulation.
+"""
+
+import numpy as np
+from matplotlib.path import Path
+from scipy.spatial import cKDTree
+
+from hybrid.generate.clean import polygon_area
+
+__all__ = ["equivalent_diameters", "boundary_within", "overlapping_pairs", "fourier_descriptors"]
+
+
+def equivalent_diameters(polygons):
+    """Equivalent diameters ``sqrt(4 A / pi)`` (µm) of polygons ``(n_k, 2)``."""
+    return np.sqrt(4.0 * np.abs([polygon_area(np.asarray(p)) for p in polygons]) / np.pi)
+
+
+def _pieces(polygons, h):
+    """Split every edge into pieces of at most ``h``: start, end, owner."""
+    a = np.concatenate([np.asarray(p, float) for p in polygons])
+    b = np.concatenate([np.roll(np.asarray(p, float), -1, axis=0) for p in polygons])
+    owner = np.repeat(np.arange(len(polygons)), [len(p) for p in polygons])
+    ln = np.hypot(*(b - a).T)
+    k = np.maximum(1, np.ceil(ln / h)).astype(np.int64)
+    e = np.repeat(np.arange(len(a)), k)
+    j = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)
+    t0, t1 = (j / k[e])[:, None], ((j + 1) / k[e])[:, None]
+    d = b[e] - a[e]
+    return a[e] + t0 * d, a[e] + t1 * d, owner[e]
+
+
+def boundary_within(polygons, gap, period=None, h=0.05):
+    """Length (µm) of the polygons' boundary lying within ``gap`` of another polygon's boundary.
+
+    Each boundary is cut into pieces of at most ``h``; a piece counts when its midpoint is
+    within ``gap`` of a piece of another polygon (periodic images in x included). Two
+    polygons that share an edge of length l contribute 2 l (l from each side).
+
+    Returns
+    -------
+    within : float, µm
+    total : float, µm, the whole perimeter
+    """
+    p0, p1, own = _pieces(polygons, h)
+    mid = 0.5 * (p0 + p1)
+    ln = np.hypot(*(p1 - p0).T)
+    q0, q1, qown = p0, p1, own
+    if period is not None:
+        sh = np.array([period, 0.0])
+        q0 = np.concatenate([p0, p0 + sh, p0 - sh])
+        q1 = np.concatenate([p1, p1 + sh, p1 - sh])
+        qown = np.concatenate([own, own, own])
+    tree = cKDTree(0.5 * (q0 + q1))
+    k = min(12, len(q0))
+    _, idx = tree.query(mid, k=k)
+    idx = idx.reshape(len(mid), k)
+    a, b = q0[idx], q1[idx]  # (n, k, 2)
+    d = b - a
+    t = np.clip(np.einsum("nkj,nkj->nk", mid[:, None, :] - a, d) / np.maximum(np.einsum("nkj,nkj->nk", d, d), 1e-300), 0, 1)
+    dist = np.hypot(*(a + t[..., None] * d - mid[:, None, :]).transpose(2, 0, 1))
+    hit = np.any((dist <= gap) & (qown[idx] != own[:, None]), axis=1)
+    return float(ln[hit].sum()), float(ln.sum())
+
+
+def overlapping_pairs(polygons, period=None, tol=1e-9):
+    """Pairs ``(i, j)`` of polygons whose interiors overlap (periodic images in x included).
+
+    Two polygons overlap when an edge of one properly crosses an edge of the other, or a
+    vertex of one lies inside the other (by more than ``tol``).
+    """
+    polys = [np.asarray(p, float) for p in polygons]
+    lo = np.array([p.min(0) for p in polys])
+    hi = np.array([p.max(0) for p in polys])
+    shifts = [0.0] if period is None else [-period, 0.0, period]
+    out = []
+    for i in range(len(polys)):
+        for s in shifts:
+            cand = np.nonzero((lo[:, 0] + s < hi[i, 0]) & (hi[:, 0] + s > lo[i, 0]) & (lo[:, 1] < hi[i, 1])
+                              & (hi[:, 1] > lo[i, 1]) & (np.arange(len(polys)) > i))[0]
+            for j in cand:
+                q = polys[j] + [s, 0.0]
+                if _overlap(polys[i], q, tol):
+                    out.append((i, int(j)))
+    return sorted(set(out))
+
+
+def _overlap(p, q, tol):
+    a0, a1 = p, np.roll(p, -1, axis=0)
+    b0, b1 = q, np.roll(q, -1, axis=0)
+    da, db = (a1 - a0)[:, None, :], (b1 - b0)[None, :, :]
+    w = b0[None, :, :] - a0[:, None, :]
+    den = np.cross(da, db)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.cross(w, db) / den
+        u = np.cross(w, da) / den
+    eps = 1e-9
+    if np.any((np.abs(den) > 0) & (t > eps) & (t < 1 - eps) & (u > eps) & (u < 1 - eps)):
+        return True
+    return bool(np.any(Path(q).contains_points(p, radius=-tol)) or np.any(Path(p).contains_points(q, radius=-tol)))
+
+
+def fourier_descriptors(polygon, n_max, m=512):
+    """Relative Fourier amplitudes ``D_n = |c_n| / c_0`` (``n = 0..n_max``) of a contour.
+
+    The radius ``r(theta)`` is measured along ``m`` rays from the polygon's centroid (the
+    contour must be star-shaped about it); ``c_n`` are the coefficients of
+    ``r = c_0 + sum 2 |c_n| cos(n theta - delta_n)``, so ``D_n`` is comparable with the
+    generator's descriptors (``D_0 = 1``).
+    """
+    p = np.asarray(polygon, float)
+    x, y = p[:, 0], p[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    c = np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (3.0 * cr.sum())
+    th = 2 * np.pi * np.arange(m) / m
+    u = np.column_stack([np.cos(th), np.sin(th)])[:, None, :]  # (m, 1, 2)
+    a, e = (p - c)[None, :, :], (np.roll(p, -1, axis=0) - p)[None, :, :]
+    den = np.cross(u, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.cross(a, e) / den
+        s = np.cross(a, u) / den
+    t = np.where((s >= 0) & (s <= 1) & (t > 0), t, 0.0)
+    r = t.max(axis=1)
+    cn = np.fft.rfft(r) / m
+    return np.abs(cn[: n_max + 1]) * np.r_[1.0, 2.0 * np.ones(n_max)] / np.abs(cn[0])

@@ -1,0 +1,165 @@
+"""``kind = "voronoi-matrix"``: a polycrystal of Voronoi grains, periodic in x.
+
+The matrix fills ``x`` (the period) times ``y = [y_surface, y_top]``. Seeds are spread over a
+box that reaches a few grain sizes below ``y_surface``; they are moved until the histogram
+of cell areas matches the target size distribution; the tessellation is cut flat at
+``y_top`` (mirror seeds: the top cells meet the base along one straight line). Of the cells
+that reach below the surface, a cell is kept whole when its centroid (or seed, ``keep``) is
+at or above ``y_surface``, and dropped otherwise, so the bottom of the matrix is made of whole
+cells and carries their roughness. Finally tiny edges and acute corners are cleaned on the
+shared vertex graph (:mod:`hybrid.generate.clean`), both sides of every edge together.
+"""
+
+import math
+
+import numpy as np
+
+from hybrid.generate import sizes as _sizes
+from hybrid.generate._keys import Checker
+from hybrid.generate.clean import clean_cells, polygon_area
+from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
+
+__all__ = ["validate", "generate", "expand", "DEFAULT_CV", "DEFAULT_SIZE"]
+
+#: coefficient of variation of the grain diameters when the case gives none (the paper gives
+#: no spread for its lognormal; see docs/physics/generators.md)
+DEFAULT_CV = 0.35
+DEFAULT_SIZE = {"distribution": "lognormal", "mean": 2.3, "cv": DEFAULT_CV}
+#: cleaning defaults: corners sharper than this are cut (degrees), edges shorter than this
+#: fraction of the mean grain size are collapsed
+DEFAULT_MIN_ANGLE_DEG = 30.0
+DEFAULT_MIN_EDGE_FRACTION = 0.1
+#: a cell crossing the surface line is kept whole if this fraction of its area lies above it
+DEFAULT_KEEP_FRACTION = 0.5
+
+
+def validate(table, where):
+    """Check a voronoi-matrix table and fill its defaults (see docs/generators.md)."""
+    ck = Checker(table, where)
+    out = ck.common("meshfree")
+    out["x"] = ck.interval("x", None)
+    out["y"] = ck.interval("y")
+    out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, DEFAULT_CV)
+    mean_d = _sizes.mean_size(out["size"])
+    out["keep_fraction"] = ck.number("keep_fraction", DEFAULT_KEEP_FRACTION, lo=0.0, lo_open=True, hi=1.0)
+    out["min_angle_deg"] = ck.number("min_angle_deg", DEFAULT_MIN_ANGLE_DEG, lo=0.0, hi=90.0, hi_open=True)
+    out["min_edge"] = ck.number("min_edge", DEFAULT_MIN_EDGE_FRACTION * mean_d, lo=0.0)
+    if out["min_edge"] >= 0.5 * mean_d:
+        raise ck.error("must be below half the mean grain size", "min_edge", out["min_edge"])
+    out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
+    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, integer=True)
+    out["depth_margin"] = ck.number("depth_margin", 3.0, lo=1.0)
+    height = out["y"][1] - out["y"][0]
+    if height < mean_d:
+        raise ck.error("the matrix must be at least one mean grain size thick", "y", table.get("y"))
+    ck.finish()
+    return out
+
+
+def _box(table, run):
+    L = run.get("periodic_x")
+    x = table.get("x")
+    if L is not None:
+        x0 = 0.0 if x is None else x[0]
+        if x is not None and abs((x[1] - x[0]) - L) > 1e-9 * L:
+            from hybrid.errors import CaseError
+
+            raise CaseError(f"a periodic matrix must span the period ({L} µm)",
+                            table=f"generators ({table['group']})", key="x", value=x)
+        return x0, float(L), True
+    if x is None:
+        from hybrid.errors import CaseError
+
+        raise CaseError("x = [x0, x1] is required when run.periodic_x is not set",
+                        table=f"generators ({table['group']})", key="x")
+    return x[0], x[1] - x[0], False
+
+
+def generate(table, run, rng):
+    """Build the matrix grains.
+
+    Parameters
+    ----------
+    table : dict
+        A normalized voronoi-matrix table (:func:`validate`).
+    run : dict
+        ``periodic_x`` (µm or None).
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    polygons : list of (k, 2) float arrays, µm, counter-clockwise, one per grain
+    info : dict
+        ``raw`` (the kept cells before cleaning), ``histogram_error``, ``iterations``,
+        ``collapsed``, ``cut``, ``n_cells`` (all cells of the tessellation), ``cell_areas``.
+    """
+    x0, L, periodic = _box(table, run)
+    spec = table["size"]
+    y_s, y_top = table["y"]
+    d99 = float(_sizes.quantile(spec, 0.99))
+    margin = table["depth_margin"] * d99
+    box = Box(x0, L, y_s - margin, y_top, periodic)
+    mean_area = 0.25 * math.pi * _sizes.mean_size(spec, 2)
+    n = max(4, int(round(box.area / mean_area)))
+    d = _sizes.stratified_sizes(spec, n, rng)
+    target = 0.25 * math.pi * d * d
+    target *= box.area / target.sum()
+    seeds = np.column_stack([rng.uniform(x0, x0 + L, n), rng.uniform(box.y_lo, box.y_hi, n)])
+    band = min(L, 3.0 * d99) if periodic else 3.0 * d99
+    seeds, rinfo = relax_to_areas(seeds, target, box, band, tol=table["size_tolerance"],
+                                  max_iter=table["max_iterations"])
+    vertices, cells = tessellate(seeds, box, band)
+    tol = 1e-9 * max(L, y_top - box.y_lo)
+    pinned = (np.abs(vertices[:, 1] - y_top) < tol).astype(int)
+    if not periodic:
+        pinned += (np.abs(vertices[:, 0] - x0) < tol) + (np.abs(vertices[:, 0] - x0 - L) < tol)
+    areas, raw = [], {}
+    for i, rows in enumerate(cells):
+        p = vertices[rows[:, 0]] + np.column_stack([rows[:, 1] * L, np.zeros(len(rows))])
+        areas.append(polygon_area(p))
+        if p[:, 1].min() >= y_s or (p[:, 1].max() > y_s and _fraction_above(p, y_s) >= table["keep_fraction"]):
+            raw[i] = p
+    keep = {i: cells[i] for i in raw}
+    polys, cinfo = clean_cells(vertices, keep, L if periodic else None, table["min_edge"],
+                               math.radians(table["min_angle_deg"]), pinned)
+    order = sorted(polys)
+    info = {"raw": [raw[i] for i in order], "n_cells": n, "cell_areas": np.array(areas),
+            "target_areas": target, **rinfo, **cinfo}
+    return [polys[i] for i in order], info
+
+
+def _fraction_above(p, y0):
+    """Fraction of the area of polygon ``p`` (CCW) that lies above the line ``y = y0``."""
+    a, b = p, np.roll(p, -1, axis=0)
+    out = []
+    for k in range(len(p)):
+        ina, inb = a[k, 1] >= y0, b[k, 1] >= y0
+        if ina:
+            out.append(a[k])
+        if ina != inb:
+            t = (y0 - a[k, 1]) / (b[k, 1] - a[k, 1])
+            out.append(a[k] + t * (b[k] - a[k]))
+    if len(out) < 3:
+        return 0.0
+    return polygon_area(np.array(out)) / polygon_area(p)
+
+
+def expand(table, run, rng):
+    """The grains as normalized body dicts (see :func:`hybrid.generate.expand`)."""
+    polys, _ = generate(table, run, rng)
+    return [_body(table, i, p) for i, p in enumerate(polys)]
+
+
+def _body(table, i, p):
+    return {
+        "name": f"{table['group']}_{i:05d}",
+        "group": table["group"],
+        "model": table["model"],
+        "material": table["material"],
+        "shape": {"kind": "polygon", "vertices": [[float(a), float(b)] for a, b in p]},
+        "node_spacing": table["node_spacing"],
+        "velocity": (0.0, 0.0),
+        "angular_velocity": 0.0,
+        "fixed": False,
+        "options": dict(table["options"]),
+    }
