@@ -238,7 +238,9 @@ class Interface:
             "a_point": gpt, "a_body": self.pt_body[gpt], "b_body": st["grp_body"],
             "b_point0": a0, "b_point1": a1, "xi": xc, "a_x": x[gpt].copy(),
             "x_c": x[a0] + xc[:, None] * dseg, "normal": nrm,
-            "k_n": self.law_kn[law] * trib, "k_t": self.law_kt[law] * trib,
+            # a frictionless law has no tangential spring
+            "k_n": self.law_kn[law] * trib,
+            "k_t": np.where(self.law_mu[law] > 0, self.law_kt[law], 0.0) * trib,
             "a_w": self.pt_inv_mass[gpt], "b_w": wb,
         })
         return rec
