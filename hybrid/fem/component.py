@@ -124,6 +124,7 @@ class FemComponent(_Base):
         period = case_run.get("periodic_x")
         g = np.asarray(case_run.get("gravity", (0.0, 0.0)) or (0.0, 0.0), float)
         self.gravity = acceleration_to_internal(g).astype(float)
+        self.period = float(period or 0.0)
         self.body_index = np.array([i for i, _ in bodies], np.int64)
         self.body_name = [b["name"] for _, b in bodies]
         self.bodies = []
@@ -240,10 +241,8 @@ class FemComponent(_Base):
         X = self.node_X
         length = np.zeros(len(nodes))
         d = X[f[:, 1]] - X[f[:, 0]]
-        period = [b["periodic"] for b in self.bodies if b["periodic"]]
-        if period:
-            L = period[0][1] - period[0][0]
-            d[:, 0] -= L * np.round(d[:, 0] / L)
+        if self.period > 0:
+            d[:, 0] -= self.period * np.round(d[:, 0] / self.period)
         L_f = np.linalg.norm(d, axis=1)
         np.add.at(length, local[f[lin, 0]], 0.5 * L_f[lin])
         np.add.at(length, local[f[lin, 1]], 0.5 * L_f[lin])
@@ -302,7 +301,7 @@ class FemComponent(_Base):
         if len(L["p_value"]):
             st["load_reaction"][L["p_rows"]] = 0.0
             ks.fem_pressure(L["p_facets"], L["p_value"], L["p_row"], self._p_follow,
-                            st["node_x"], self.node_X, st["node_f"], st["load_reaction"])
+                            self.period, st["node_x"], self.node_X, st["node_f"], st["load_reaction"])
 
     def boundary_kinematics(self, st, x_out, v_out):
         """Positions (µm) and velocities (m/s) of the boundary nodes, ``(n_boundary, 2)``."""

@@ -166,12 +166,14 @@ def read_mesh(path, cell_kind, table=None):
     points : (N, 2) float, µm (unused points removed)
     cells : (n_cells, 3 or 4) int64, counter-clockwise
     """
+    import os
+
     import meshio
 
+    if not os.path.isfile(path):
+        raise CaseError("mesh file does not exist", table=table, key="mesh", value=path)
     try:
         m = meshio.read(path)
-    except FileNotFoundError:
-        raise CaseError("mesh file does not exist", table=table, key="mesh", value=path)
     except Exception as exc:  # meshio raises many kinds
         raise CaseError(f"mesh file cannot be read ({exc})", table=table, key="mesh",
                         value=path)

@@ -6,7 +6,7 @@ residual force on free DOFs falls below ``tol`` times the reference force.
 
 import numpy as np
 
-__all__ = ["relax", "step"]
+__all__ = ["relax", "step", "lowest_omega"]
 
 
 def step(comp, st, dt, t):
@@ -19,6 +19,26 @@ def step(comp, st, dt, t):
     return t
 
 
+def lowest_omega(comp):
+    """Lowest non-zero angular frequency (1/µs) of the constrained component (set-up, scipy).
+
+    Rigid-body modes left free (pure traction problems) are skipped.
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import eigsh
+
+    free = comp.inv_mass_free.reshape(-1) > 0
+    d = sp.diags(1.0 / np.sqrt(np.repeat(comp.node_mass, 2)[free]))
+    A = (d @ comp.K[free][:, free] @ d).tocsc()
+    top = comp.omega2_bulk()
+    if A.shape[0] <= 400:
+        ev = np.linalg.eigvalsh(A.toarray())
+    else:
+        ev = eigsh(A, k=6, sigma=-1e-6 * top, which="LM", return_eigenvectors=False)
+    ev = np.sort(ev[ev > 1e-9 * top])
+    return float(np.sqrt(ev[0]))
+
+
 def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50, f_ref=None):
     """Run damped explicit steps until the free-DOF residual is below ``tol * f_ref``.
 
@@ -29,8 +49,10 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         State from ``comp.init_state()`` (updated in place).
     dt : float, µs, optional
         Default: 0.9 of the critical step 2 / sqrt(omega2_bulk), lowered for damping.
-    damping : float, 1/µs, optional
-        Mass-proportional damping rate used during relaxation (restored afterwards).
+    damping : float (1/µs) or "auto", optional
+        Mass-proportional damping rate used during relaxation (restored afterwards);
+        "auto": twice the lowest non-zero angular frequency (critical damping of the slowest
+        mode), from :func:`lowest_omega`.
     tol : float
         Relative residual.
     f_ref : float, N/m, optional
@@ -43,6 +65,8 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         Final relative residual.
     """
     saved = comp.node_damping.copy()
+    if damping == "auto":
+        damping = 2.0 * lowest_omega(comp)
     if damping is not None:
         comp.node_damping[:] = damping
     c = float(comp.node_damping.max()) if comp.n_nodes else 0.0

@@ -91,7 +91,14 @@ def fem_reactions(dof, dof_table, dof_row, tab_off, tab_t, tab_v, t, mass, f, ro
 
 
 @njit(cache=True)
-def fem_pressure(facets, facet_p, facet_row, facet_follow, x, X, f, reaction):
+def _mi(d, period):
+    if period > 0.0:
+        return d - period * np.floor(d / period + 0.5)
+    return d
+
+
+@njit(cache=True)
+def fem_pressure(facets, facet_p, facet_row, facet_follow, period, x, X, f, reaction):
     """Add follower pressure on boundary facets, and record it as the loads' reactions.
 
     Parameters
@@ -105,6 +112,8 @@ def fem_pressure(facets, facet_p, facet_row, facet_follow, x, X, f, reaction):
     facet_follow : (nf,) bool
         True: the pressure follows the current edge ``x`` (neo-Hookean bodies); False: dead
         load on the reference edge ``X`` (small-strain bodies).
+    period : float, µm
+        Period in x (0: none); facet vectors use the minimum image across the seam.
     x, X : (n, 2) float, µm
     f : (n, 2) float, N/m (added to)
     reaction : (n_loads, 2) float, N/m (added to)
@@ -117,10 +126,14 @@ def fem_pressure(facets, facet_p, facet_row, facet_follow, x, X, f, reaction):
         p = facet_p[k]
         r = facet_row[k]
         y = x if facet_follow[k] else X
+        xa = y[a, 0]
+        ya = y[a, 1]
+        dbx = _mi(y[b, 0] - xa, period)
+        dby = y[b, 1] - ya
         if m < 0:
             # inward normal times length: rotate (b - a) by +90 degrees
-            fx = -p * (y[b, 1] - y[a, 1])
-            fy = p * (y[b, 0] - y[a, 0])
+            fx = -p * dby
+            fy = p * dbx
             f[a, 0] += 0.5 * fx
             f[a, 1] += 0.5 * fy
             f[b, 0] += 0.5 * fx
@@ -128,16 +141,16 @@ def fem_pressure(facets, facet_p, facet_row, facet_follow, x, X, f, reaction):
             reaction[r, 0] += fx
             reaction[r, 1] += fy
         else:
+            dmx = _mi(y[m, 0] - xa, period)
+            dmy = y[m, 1] - ya
             for s in (0.5 - g, 0.5 + g):
                 # quadratic edge x(s) = Na xa + Nb xb + Nm xm, two-point Gauss (exact)
                 na = (1 - s) * (1 - 2 * s)
                 nb = s * (2 * s - 1)
                 nm = 4 * s * (1 - s)
-                da = 4 * s - 3
-                db = 4 * s - 1
-                dm = 4 - 8 * s
-                tx = da * y[a, 0] + db * y[b, 0] + dm * y[m, 0]
-                ty = da * y[a, 1] + db * y[b, 1] + dm * y[m, 1]
+                # tangent: dNa + dNb + dNm = 0, so positions relative to a suffice
+                tx = (4 * s - 1) * dbx + (4 - 8 * s) * dmx
+                ty = (4 * s - 1) * dby + (4 - 8 * s) * dmy
                 fx = -0.5 * p * ty
                 fy = 0.5 * p * tx
                 f[a, 0] += na * fx
