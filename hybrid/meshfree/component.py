@@ -280,3 +280,16 @@ class MeshfreeComponent:
         e = np.zeros(len(self.body_index))
         mls_elastic_energy(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], e)
         return kin, float(e.sum())
+
+    def gauss_stress(self, st):
+        """Cauchy stress at the Gauss points, (n_g, 3) MPa as (xx, yy, xy), and their positions.
+
+        Returns
+        -------
+        sigma : (n_g, 3) float, MPa
+        X : (n_g, 2) float, µm
+            Reference positions of the Gauss points.
+        """
+        from hybrid.meshfree.stress import gauss_stress
+
+        return gauss_stress(self, st)

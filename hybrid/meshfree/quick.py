@@ -1,0 +1,69 @@
+"""Convenience for scripts and tests: one-call grains and a standalone Verlet loop.
+
+The scene builder (`hybrid.scene`) does not use this module; it calls
+`MeshfreeComponent.build` with the case tables.
+"""
+
+import numpy as np
+
+from hybrid.meshfree.component import MeshfreeComponent
+
+__all__ = ["grains", "verlet"]
+
+
+def grains(shapes, node_spacing, model="neo-hookean", E=2110.0, nu=0.3, density=8900.0, damping=0.0,
+           options=None, velocity=(0.0, 0.0), periodic_x=None, gravity=(0.0, 0.0), loads=()):
+    """A component holding one grain per shape, all of one material.
+
+    Parameters
+    ----------
+    shapes : dict or list of dict
+        Shape tables (``{"kind": "rectangle", "bounds": [...]}`` etc.).
+    node_spacing : float, µm
+    model, E (MPa), nu, density (kg/m^3), damping (1/µs) : material
+    options : dict, optional
+        Meshfree options of every body.
+    loads : sequence of dict
+        Load tables; ``"body"`` names are ``"g0"``, ``"g1"``, ...
+    """
+    if isinstance(shapes, dict):
+        shapes = [shapes]
+    mat = {"m": {"model": model, "E": E, "nu": nu, "density": density, "damping": damping}}
+    bodies = [
+        (k, {"name": f"g{k}", "group": "grains", "model": "meshfree", "material": "m", "shape": s,
+             "node_spacing": node_spacing, "velocity": list(velocity), "options": dict(options or {})})
+        for k, s in enumerate(shapes)
+    ]
+    run = {"periodic_x": periodic_x, "gravity": list(gravity)}
+    return MeshfreeComponent.build(run, mat, bodies, list(enumerate(loads)), ".")
+
+
+def verlet(comp, st, dt, n_steps, t0=0.0, every=0, callback=None):
+    """Velocity Verlet (kick-drift-kick), the lead integrator's scheme, without contacts.
+
+    Parameters
+    ----------
+    comp : MeshfreeComponent
+    st : dict
+        State, advanced in place.
+    dt : float, µs
+    n_steps : int
+    every : int
+        Call ``callback(step, t, st)`` every this many steps (0: never).
+
+    Returns
+    -------
+    float
+        The final time, µs.
+    """
+    t = t0
+    comp.compute_forces(st, t)
+    for k in range(n_steps):
+        comp.kick(st, 0.5 * dt)
+        comp.drift(st, dt, t)
+        t += dt
+        comp.compute_forces(st, t)
+        comp.kick(st, 0.5 * dt)
+        if every and callback is not None and (k + 1) % every == 0:
+            callback(k + 1, t, st)
+    return t
