@@ -12,6 +12,7 @@ edge always change together:
   copies of those edges too*, and the corner vertex is dropped from that cell only. The
   small triangle between the cut and the corner is left empty (the "artificial porosity" of
   PACKING2D samples); the neighbours still meet the cut cell along the rest of both edges.
+  Corners on a wall (the flat top of the matrix) are not cut, so the wall stays straight.
 """
 
 import math
@@ -133,6 +134,7 @@ class _Graph:
                 if len(rows) < 3:
                     break
                 ang, p = self.angles(rows)
+                ang[[self.pinned[v] > 0 for v, _ in rows]] = np.inf  # wall corners stay: walls stay flat
                 k = int(np.argmin(ang))
                 theta = ang[k]
                 if theta >= min_angle:

@@ -33,7 +33,7 @@ def validate(table, where):
     out["x"] = ck.interval("x", None)
     out["y"] = ck.interval("y")
     out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, 0.3)
-    out["solid_fraction"] = ck.number("solid_fraction", 0.5, lo=0.0, lo_open=True, hi=0.85)
+    out["solid_fraction"] = ck.number("solid_fraction", 0.45, lo=0.0, lo_open=True, hi=0.85)
     out["D2"] = ck.number("D2", 0.15, lo=0.0)
     out["D3"] = ck.number("D3", 0.07, lo=0.0)
     out["D8"] = ck.number("D8", 0.025, lo=0.0)

@@ -11,6 +11,12 @@ side of the periodic seam are one vertex of the tessellation, exactly ``L`` apar
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
+
+def _cross(a, b):
+    """z-component of the cross product of 2-vectors (last axis), broadcasting."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
 __all__ = ["Box", "augment", "cell_areas", "relax_to_areas", "histogram_error", "tessellate"]
 
 
@@ -77,12 +83,12 @@ def augment(seeds, box, band):
 def _triangles(pts):
     tri = Delaunay(pts).simplices.astype(np.int64)
     a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
-    cw = np.cross(b - a, c - a) < 0
+    cw = _cross(b - a, c - a) < 0
     tri[cw] = tri[cw][:, [0, 2, 1]]
     a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
     # circumcentres
     ba, ca = b - a, c - a
-    d = 2.0 * np.cross(ba, ca)
+    d = 2.0 * _cross(ba, ca)
     bb, cc = np.sum(ba * ba, 1), np.sum(ca * ca, 1)
     ux = (ca[:, 1] * bb - ba[:, 1] * cc) / d
     uy = (ba[:, 0] * cc - ca[:, 0] * bb) / d
@@ -90,7 +96,7 @@ def _triangles(pts):
 
 
 def _signed_area(p, q, r):
-    return 0.5 * np.cross(q - p, r - p)
+    return 0.5 * _cross(q - p, r - p)
 
 
 def cell_areas(seeds, box, band):
