@@ -117,8 +117,9 @@ class Interface:
         cnt = np.bincount(sb, minlength=nbod).astype(float)
         perim = np.bincount(sb, weights=slen, minlength=nbod)
         mean_len = np.divide(perim, cnt, out=np.full(nbod, np.inf), where=cnt > 0)
-        # one pass per body pair: the finer boundary (then the smaller body) is the node side
-        order = np.lexsort((np.arange(nbod), perim, np.round(mean_len, 12)))
+        # one pass per body pair: the smaller body (then the finer boundary) is the node side,
+        # so a whole face of the smaller body lies on the other and carries k_n d L exactly
+        order = np.lexsort((np.arange(nbod), np.round(mean_len, 12), np.round(perim, 9)))
         self.body_rank = np.empty(nbod, np.int64)
         self.body_rank[order] = np.arange(nbod)
         self.skin = 0.5 * float(mean_len[np.isfinite(mean_len)].min())
