@@ -5,6 +5,6 @@ Importing this package imports scikit-fem; a scene imports it only when a case d
 """
 
 from hybrid.fem.component import FemComponent
-from hybrid.fem.relax import lowest_omega, relax
+from hybrid.fem.solve import lowest_omega, relax
 
 __all__ = ["FemComponent", "relax", "lowest_omega"]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fem_cases import body, build
-from hybrid.fem.relax import step
+from hybrid.fem.solve import step
 
 
 def _amplification(c, factor, steps=400):
