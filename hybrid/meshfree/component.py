@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from hybrid.component import Component
 from hybrid.errors import CaseError
 from hybrid.kernels.mls_force import (
     mls_body_forces,
@@ -41,7 +42,7 @@ def _cache_key(shape, spacing, options, period):
     return (rel.tobytes(), float(spacing), tuple(sorted(options.items()))), v[0]
 
 
-class MeshfreeComponent:
+class MeshfreeComponent(Component):
     """All meshfree grains of a scene (the body protocol of docs/architecture.md).
 
     Build with `MeshfreeComponent.build`. Model arrays (frozen after build) are attributes;
@@ -136,11 +137,12 @@ class MeshfreeComponent:
         self.node_m = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area
         self.node_inv_m = 1.0 / self.node_m
         self.node_damp = np.repeat(self.body_damp, np.diff(self.body_node))
-        sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_m[self.b_nbr], self.n_boundary)
+        sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_m[self.b_nbr], self._n_bnd)
         self.boundary_inv_mass = sq
         self.load = compile_loads(loads, body_info, self.node_X, self.body_node, self.b_x, self.body_bnd, self._seg_global, self._seg_body)
         self.free = self.load["free"]
         self._omega2 = None
+        self.boundary_rigid = np.zeros(self._n_bnd, dtype=bool)
         return self
 
     def _concatenate(self, parts, use32):
@@ -163,12 +165,12 @@ class MeshfreeComponent:
         self.gp_nbr = nbr.astype(np.uint32 if use32 else np.int64)
         self.gp_dphi = np.ascontiguousarray(cat("gp_dphi").reshape(-1, 2).astype(np.float32 if use32 else np.float64))
         self.gp_dphi64 = None if not use32 else cat("gp_dphi").reshape(-1, 2)
-        self.n_boundary = int(self.body_bnd[-1])
+        self._n_bnd = int(self.body_bnd[-1])
         self.b_x = np.ascontiguousarray(cat("b_x").reshape(-1, 2))
         self.b_ptr = np.concatenate([[0], np.cumsum(np.concatenate([np.diff(p["b_ptr"]) for p in parts]) if parts else [])]).astype(np.int64)
         self.b_nbr = np.concatenate([p["b_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
         self.b_phi = cat("b_phi")
-        self.b_owner = np.repeat(np.arange(self.n_boundary), np.diff(self.b_ptr))
+        self.b_owner = np.repeat(np.arange(self._n_bnd), np.diff(self.b_ptr))
         self.boundary_body_local = np.repeat(np.arange(len(parts)), n_b)
         self.boundary_body = self.body_index[self.boundary_body_local] if len(parts) else np.zeros(0, np.int64)
         self.boundary_length = cat("b_length")
@@ -195,8 +197,8 @@ class MeshfreeComponent:
             "time": np.zeros(1),
             "load_reaction": np.zeros((len(self.loads), 2)),
             "_bad": np.zeros(1, dtype=np.int64),
-            "_xb": np.zeros((self.n_boundary, 2)),
-            "_fb": np.zeros((self.n_boundary, 2)),
+            "_xb": np.zeros((self._n_bnd, 2)),
+            "_fb": np.zeros((self._n_bnd, 2)),
         }
 
     def internal_forces(self, u, f, linear=False):
@@ -226,11 +228,17 @@ class MeshfreeComponent:
             mls_pressure(ld["pres_seg"], ld["pres_p"], ld["pres_load"], xb, self.period or 0.0, fb, st["load_reaction"])
             mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, fb, f)
 
-    def kick(self, st, h):
-        """v += h f / m on free DOFs; records the reactions of imposed DOFs from node_f."""
+    def kick(self, st, h, t=None):
+        """v += h f / m on free DOFs; records the reactions of imposed DOFs from node_f.
+
+        Imposed DOFs keep the velocity `drift` gave them (their table's value at the end of
+        the drift); ``t`` (µs, default the time of the last `compute_forces`) only dates the
+        imposed acceleration that enters the reaction.
+        """
         ld = self.load
         if len(ld["imp_node"]):
-            mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], st["time"][0], st["load_reaction"])
+            tr = st["time"][0]
+            mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], tr, st["load_reaction"])
         mls_kick(self.node_inv_m, self.free, st["node_f"], h, st["node_v"])
 
     def drift(self, st, h, t):
@@ -261,17 +269,27 @@ class MeshfreeComponent:
             self._omega2 = largest_eigenvalue(self)
         return self._omega2
 
-    def omega2_contact(self, k_point):
+    def omega2_contact(self, *args):
         """Bound on the largest eigenvalue of M^-1 K_c, K_c = sum_b k_b phi_b phi_b^T (1/µs^2).
 
-        Parameters
-        ----------
-        k_point : (n_boundary,) or (n_boundary, 3) float, N/m/µm
-            Contact stiffness per boundary point (first column used).
+        Called as ``omega2_contact(k_point)`` with ``k_point`` (n_boundary,) or (n_boundary, k)
+        float, N/m/µm (first column used), or as ``omega2_contact(st, rec)`` with the
+        interface's contact records (`hybrid.interface.Interface.contact_records`), from
+        which the stiffness per boundary point is gathered.
         """
-        from hybrid.meshfree.stability import contact_bound
+        from hybrid.meshfree.stability import contact_bound, point_stiffness
 
-        return contact_bound(self, k_point)
+        if len(args) == 2:
+            return contact_bound(self, point_stiffness(self, args[1]))
+        return contact_bound(self, args[0])
+
+    def damping_rate(self):
+        """Largest mass-proportional damping rate (1/µs)."""
+        return float(self.body_damp.max()) if len(self.body_damp) else 0.0
+
+    def load_reactions(self, st):
+        """(n_loads, 2) float, N/m: the force each of its loads exerts on its body."""
+        return st["load_reaction"].copy()
 
     def energies(self, st):
         """(kinetic, elastic) energy of all grains, µJ/m."""

@@ -4,7 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-__all__ = ["largest_eigenvalue", "contact_bound", "linear_stiffness"]
+__all__ = ["largest_eigenvalue", "contact_bound", "point_stiffness", "linear_stiffness"]
 
 
 def largest_eigenvalue(comp, tol=1e-10):
@@ -54,6 +54,31 @@ def contact_bound(comp, k_point):
     t = np.bincount(comp.b_owner, a, comp.n_boundary)
     row = np.bincount(comp.b_nbr, a * (k * t)[comp.b_owner], comp.n_nodes) * s
     return float(row.max())
+
+
+def point_stiffness(comp, rec):
+    """Contact stiffness per boundary point (n_boundary,) N/m/µm from the interface's records.
+
+    A record's spring (the larger of its normal and tangential stiffness, the two act in
+    orthogonal directions) goes to its point on side a, and to the two end points of its
+    segment on side b in proportion (1 - xi, xi); as in the rigid component, each side takes
+    ``1 + sqrt(w_other / w_self)`` times it, so that the sum over sides bounds the coupled
+    stiffness.  Row-sum lumping of a segment's rank-one coupling keeps an upper bound.
+    """
+    k = np.zeros(comp.n_boundary)
+    if not rec.get("count", 0) or comp.n_boundary == 0:
+        return k
+    off = getattr(comp, "point_offset", 0)
+    kk = np.maximum(rec["k_n"], rec["k_t"])
+    aw, bw = rec["a_w"], rec["b_w"]
+    fa = 1.0 + np.sqrt(np.divide(bw, aw, out=np.zeros_like(aw), where=aw > 0))
+    fb = 1.0 + np.sqrt(np.divide(aw, bw, out=np.zeros_like(bw), where=bw > 0))
+    for pts, wt, f in ((rec["a_point"], np.ones_like(kk), fa), (rec["b_point0"], 1.0 - rec["xi"], fb),
+                       (rec["b_point1"], rec["xi"], fb)):
+        loc = pts - off
+        m = (loc >= 0) & (loc < comp.n_boundary)
+        np.add.at(k, loc[m], (f * wt * kk)[m])
+    return k
 
 
 def linear_stiffness(comp):
