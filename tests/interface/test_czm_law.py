@@ -502,3 +502,20 @@ def test_fatigue_reference_closed_form_matches_ode():
                     b = ref.traction_ramp_ode(D0, amplitude, P_LIM, p_res, 1e-3, p_f, compressive)
                     assert a[1] == b[1]
                     assert a[0] == pytest.approx(b[0], rel=1e-8)
+
+
+def test_czm_fatigue_breaks_when_strength_falls_to_threshold():
+    p_f = 100.0
+    amp = 500.0 / K0
+    d = -cycle_path(amp, 300, 1)
+    hist = czm_new_history(1)[0]
+    n = 0
+    D_before = 0.0
+    while not hist[HIST_BROKEN] and n < 200:
+        D_before = hist[HIST_D]
+        run_path(d, np.zeros_like(d), law(dD_f=1e-4, p_f=p_f), hist)
+        n += 1
+    _, fail_ref = ref.traction_cycles(500.0, 200, P_LIM, 0.0, 1e-4, p_f, compressive=True)
+    assert fail_ref > 20 and abs(n - fail_ref) <= 1
+    # the bond broke although D had not reached 1: p_max(D) reached p_f first
+    assert D_before < (P_LIM - p_f) / P_LIM < 1.0 and hist[HIST_D] == 1.0

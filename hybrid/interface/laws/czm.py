@@ -159,20 +159,18 @@ def _fatigue_residual(D, D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim, delta_res
 @njit(cache=True)
 def _fatigue_solve(D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim, delta_res, p_res, dD_f,
                    p_f, D_cap):
-    """Smallest root of the implicit Eq. 3 in [D0, D_cap]; D_cap if there is none.
+    """Root of the implicit Eq. 3 in [D0, D_cap]; D_cap if g < 0 on the whole interval.
 
-    Newton's method safeguarded by bisection on a bracket [lo, hi] with g(lo) <= 0 < g(hi).
+    Newton's method from D0, safeguarded by bisection on a bracket [lo, hi] with
+    g(lo) < 0; hi is D_cap until a point with g > 0 is found.
     """
     g, dg = _fatigue_residual(D0, D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim, delta_res,
                               p_res, dD_f, p_f)
     if g >= 0.0:
         return D0  # no traction magnitude rose above p_f: no fatigue
-    g_hi, _ = _fatigue_residual(D_cap, D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim,
-                                delta_res, p_res, dD_f, p_f)
-    if g_hi <= 0.0:
-        return D_cap
     lo = D0
     hi = D_cap
+    bracketed = False
     x = D0
     for _ in range(_NEWTON_MAX_IT):
         if dg > 0.0:
@@ -183,18 +181,21 @@ def _fatigue_solve(D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim, delta_res, p_re
             xn = 0.5 * (lo + hi)
         gn, dgn = _fatigue_residual(xn, D0, a_n, q_c, a_t, last_n, last_t, k0, p_lim,
                                     delta_res, p_res, dD_f, p_f)
+        if abs(gn) <= _D_TOL or abs(xn - x) <= _D_TOL:
+            return xn
         if gn > 0.0:
             hi = xn
-        elif gn < 0.0:
-            lo = xn
+            bracketed = True
         else:
-            return xn
-        if abs(xn - x) <= _D_TOL or hi - lo <= _D_TOL:
-            return xn
+            lo = xn
+        if hi - lo <= _D_TOL:
+            break
         x = xn
         g = gn
         dg = dgn
-    return x
+    if bracketed:
+        return 0.5 * (lo + hi)
+    return D_cap
 
 
 @njit(cache=True, inline="never")
