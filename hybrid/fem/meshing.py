@@ -37,20 +37,24 @@ def row_coordinates(length, h0, ratio, max_spacing):
     -------
     t : (n_rows,) float, µm
         Distance of each row from the graded edge, ``t[0] = 0``, ``t[-1] = length``.
+        The sum of the gaps is corrected to ``length`` in proportion to their squares, so
+        the fine rows keep their spacing.
     h : (n_rows,) float, µm
         Target node spacing along each row.
     """
-    t = [0.0]
-    h = [h0]
-    while t[-1] + h[-1] < length * (1 - 1e-9):
-        t.append(t[-1] + h[-1])
-        h.append(min(h[-1] * ratio, max_spacing))
-    n_gaps = max(len(t), 1)
-    # stretch the row gaps so that the last row is at `length`
-    gaps = np.array(h[:n_gaps], float)
-    gaps *= length / gaps.sum()
-    t = np.concatenate([[0.0], np.cumsum(gaps)])
-    hs = np.concatenate([gaps, gaps[-1:]])
+    gaps = [h0]
+    while sum(gaps) < length:
+        gaps.append(min(gaps[-1] * ratio, max_spacing))
+    # n gaps overshoot, n - 1 undershoot: keep the closer, then correct the sum by
+    # stretching the gaps in proportion to their square (the coarse rows absorb it, the
+    # graded edge keeps its spacing)
+    if len(gaps) > 1 and sum(gaps) - length > length - sum(gaps[:-1]):
+        gaps = gaps[:-1]
+    g = np.array(gaps, float)
+    g += (length - g.sum()) * g * g / np.sum(g * g)
+    t = np.concatenate([[0.0], np.cumsum(g)])
+    t[-1] = length
+    hs = np.concatenate([g, g[-1:]])
     return t, hs
 
 
