@@ -52,7 +52,7 @@ def contact_bound(comp, k_point):
     s = np.sqrt(comp.node_inv_m)
     a = np.abs(comp.b_phi) * s[comp.b_nbr]
     t = np.bincount(comp.b_owner, a, comp.n_boundary)
-    row = np.bincount(comp.b_nbr, a * (k * t)[comp.b_owner], comp.n_nodes) * s
+    row = np.bincount(comp.b_nbr, a * (k * t)[comp.b_owner], comp.n_nodes)
     return float(row.max())
 
 
