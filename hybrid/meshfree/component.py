@@ -179,7 +179,9 @@ class MeshfreeComponent(Component):
         self._seg_global = self.boundary_segments
         self._seg_body = self.boundary_body_local[self.boundary_segments[:, 0]]
         self._nnz = int(sum(nnz))
-        self._parallel = len(parts) >= 8 and self.n_nodes >= 20000
+        # bodies in parallel only on request (set_parallel): on a shared 2-core machine the
+        # thread pool measured 3-30x slower than the serial kernel
+        self._parallel = False
 
     # ----------------------------------------------------------------- state and stepping
     def init_state(self):
@@ -311,3 +313,7 @@ class MeshfreeComponent(Component):
         from hybrid.meshfree.stress import gauss_stress
 
         return gauss_stress(self, st)
+
+    def set_parallel(self, on=True):
+        """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""
+        self._parallel = bool(on) and len(self.body_index) > 1
