@@ -198,6 +198,7 @@ class MeshfreeComponent(Component):
             "node_f": np.zeros((self.n_nodes, 2)),
             "time": np.zeros(1),
             "load_reaction": np.zeros((len(self.loads), 2)),
+            "work": np.zeros(2),  # external work of loads and gravity, dissipated by damping (µJ/m)
             "_bad": np.zeros(1, dtype=np.int64),
             "_xb": np.zeros((self._n_bnd, 2)),
             "_fb": np.zeros((self._n_bnd, 2)),
@@ -244,9 +245,44 @@ class MeshfreeComponent(Component):
         mls_kick(self.node_inv_m, self.free, st["node_f"], h, st["node_v"])
 
     def drift(self, st, h, t):
-        """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly."""
+        """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly.
+
+        Also books the energy ledger ``st["work"]``: damping dissipation with the half-step
+        velocity, gravity work, the work of imposed DOFs (their reaction force from the last
+        force evaluation) and of pressure loads over the step's displacement.
+        """
         ld = self.load
+        u, v, w = st["node_u"], st["node_v"], st["work"]
+        if self.body_damp.any():
+            w[1] += h * float(np.sum(self.node_damp * self.node_m * (v[:, 0] ** 2 + v[:, 1] ** 2)))
+        grav = self.gravity.any()
+        if grav:
+            s0 = self.node_m @ u
+        imp = len(ld["imp_node"]) > 0
+        if imp:
+            i, c = ld["imp_node"], ld["imp_comp"]
+            u_imp = u[i, c].copy()
+            acc = np.zeros(len(i))  # slope of the table at the last force time
+            for k in np.unique(ld["imp_table"]):
+                a, b = ld["tab_ptr"][k], ld["tab_ptr"][k + 1]
+                tt, vv = ld["tab_t"][a:b], ld["tab_v"][a:b]
+                j = int(np.searchsorted(tt, st["time"][0], side="right")) - 1
+                if 0 <= j < len(tt) - 1:
+                    acc[ld["imp_table"] == k] = (vv[j + 1] - vv[j]) / (tt[j + 1] - tt[j])
+            r_imp = self.node_m[i] * acc - st["node_f"][i, c]
+        pres = len(ld["pres_p"]) > 0
+        if pres:
+            xb0 = np.empty((self._n_bnd, 2))
+            mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, u, xb0)
         mls_drift(self.free, ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+        if grav:
+            w[0] += float(self.gravity @ (self.node_m @ u - s0))
+        if imp:
+            w[0] += float(np.sum(r_imp * (u[i, c] - u_imp)))
+        if pres:
+            xb1 = np.empty((self._n_bnd, 2))
+            mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, u, xb1)
+            w[0] += float(np.sum(st["_fb"] * (xb1 - xb0)))
 
     # ----------------------------------------------------------------- boundary view
     def boundary_kinematics(self, st, x_out, v_out):

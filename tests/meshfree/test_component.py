@@ -179,3 +179,24 @@ def test_scene_without_meshfree_imports_nothing_of_it():
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=str(__import__('pathlib').Path(__file__).parents[2]))
+
+
+@pytest.mark.parametrize("kind", ["gravity", "pressure", "velocity"])
+def test_component_energy_ledger_balances(kind):
+    loads = [{"index": 0, "body": "g0", "edge": "bottom", "kind": "fix", "value": ["x", "y"]}]
+    gravity = (0.0, 0.0)
+    if kind == "gravity":
+        gravity = (0.0, -1e6)
+    elif kind == "pressure":
+        loads.append({"index": 1, "body": "g0", "edge": "top", "kind": "pressure", "value": 5.0})
+    else:
+        loads.append({"index": 1, "body": "g0", "edge": "top", "kind": "velocity_table",
+                      "value": [[0.0, 0.0, 0.0], [0.02, 0.0, -0.5], [0.04, 0.0, 0.0]]})
+    comp = grains(SQUARE, 0.5, gravity=gravity, damping=5.0, loads=loads)
+    st = comp.init_state()
+    dt = 0.3 * 2 / np.sqrt(comp.omega2_bulk())
+    verlet(comp, st, dt, int(0.06 / dt))
+    kin, ela = comp.energies(st)
+    ext, diss = st["work"]
+    assert ext != 0.0 and diss > 0.0
+    assert abs(kin + ela + diss - ext) < 1e-2 * abs(ext)
