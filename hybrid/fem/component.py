@@ -190,9 +190,10 @@ class FemComponent(_Base):
         Klin = sp.block_diag(Kl, format="csr") if Kl else sp.csr_matrix((0, 0))
         bsr = sp.bsr_matrix(Klin, blocksize=(2, 2))
         bsr.sort_indices()
-        self.bsr_indptr = bsr.indptr.astype(np.int64)
-        self.bsr_indices = bsr.indices.astype(np.int64)
-        self.bsr_blocks = np.ascontiguousarray(bsr.data)
+        self.bsr_indptr = bsr.indptr.astype(np.uint64)
+        self.bsr_indices = bsr.indices.astype(np.uint64)
+        self.bsr_blocks = np.ascontiguousarray(bsr.data).reshape(-1)
+        self._X_flat = self.node_X.reshape(-1)
         self.parallel = any((b.get("options") or {}).get("parallel", False) for _, b in bodies)
         self.groups = []
         for (element, model), grp in groups.items():
@@ -291,9 +292,9 @@ class FemComponent(_Base):
         """Overwrite ``node_f`` with internal, gravity, damping, external and pressure forces."""
         st["t"][0] = t
         fn = kf.fem_bsr_forces_parallel if self.parallel else kf.fem_bsr_forces
-        fn(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"], self.node_X,
-           st["node_v"], self.node_mass, self.node_damping, self.gravity, st["node_f_ext"],
-           st["node_f"])
+        fn(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"].reshape(-1),
+           self._X_flat, st["node_v"].reshape(-1), self.node_mass, self.node_damping,
+           self.gravity, st["node_f_ext"].reshape(-1), st["node_f"].reshape(-1))
         for g in self._nh_groups:
             kf.fem_neo_hookean_forces(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],
                                       st["node_x"], self.node_X, st["node_f"], st["inverted"])
@@ -338,8 +339,8 @@ class FemComponent(_Base):
         v = st["node_v"]
         kin = 0.5 * float(np.sum(self.node_mass[:, None] * v * v))
         out = np.zeros(1)
-        kf.fem_bsr_energy(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"],
-                          self.node_X, out)
+        kf.fem_bsr_energy(self.bsr_indptr, self.bsr_indices, self.bsr_blocks,
+                          st["node_x"].reshape(-1), self._X_flat, out)
         el = out[0]
         for g in self._nh_groups:
             kf.fem_neo_hookean_energy(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],

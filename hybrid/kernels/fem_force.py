@@ -13,72 +13,81 @@ __all__ = [
 ]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _bsr_row(i, indptr, indices, blocks, x, X):
     fx = 0.0
     fy = 0.0
     for k in range(indptr[i], indptr[i + 1]):
         j = indices[k]
-        ux = x[j, 0] - X[j, 0]
-        uy = x[j, 1] - X[j, 1]
-        fx += blocks[k, 0, 0] * ux + blocks[k, 0, 1] * uy
-        fy += blocks[k, 1, 0] * ux + blocks[k, 1, 1] * uy
+        ux = x[2 * j] - X[2 * j]
+        uy = x[2 * j + 1] - X[2 * j + 1]
+        fx += blocks[4 * k] * ux + blocks[4 * k + 1] * uy
+        fy += blocks[4 * k + 2] * ux + blocks[4 * k + 3] * uy
     return fx, fy
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def fem_bsr_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
     """Zero and fill nodal forces: ``f = -K (x - X) + m (g - c v) + f_ext``.
 
+    All vectors are flat views ``(2 n,)`` of ``(n, 2)`` arrays (DOF ``2 i + c``).
+
     Parameters
     ----------
-    indptr : (n + 1,) int64
+    indptr : (n + 1,) uint64
         Block-row pointers of K (2 x 2 blocks, one per node pair).
-    indices : (nnzb,) int64
-        Block column (node) indices.
-    blocks : (nnzb, 2, 2) float, N/m/µm
-        Stiffness blocks.
-    x, X : (n, 2) float, µm
+    indices : (nnzb,) uint64
+        Block column (node) indices (unsigned: no wrap-around test in the inner loop).
+    blocks : (4 nnzb,) float, N/m/µm
+        Stiffness blocks, row-major ``k00, k01, k10, k11``.
+    x, X : (2 n,) float, µm
         Current and reference node positions.
-    v : (n, 2) float, m/s
+    v : (2 n,) float, m/s
     mass : (n,) float
         Lumped node masses.
     damping : (n,) float, 1/µs
         Mass-proportional damping rate of each node.
     gravity : (2,) float, µm/µs^2
-    f_ext : (n, 2) float, N/m
+    f_ext : (2 n,) float, N/m
         Constant external nodal forces.
-    f : (n, 2) float, N/m
+    f : (2 n,) float, N/m
         Output, overwritten.
     """
     n = len(mass)
+    gx = gravity[0]
+    gy = gravity[1]
     for i in range(n):
         fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
         m = mass[i]
         c = damping[i]
-        f[i, 0] = -fx + m * (gravity[0] - c * v[i, 0]) + f_ext[i, 0]
-        f[i, 1] = -fy + m * (gravity[1] - c * v[i, 1]) + f_ext[i, 1]
+        f[2 * i] = -fx + m * (gx - c * v[2 * i]) + f_ext[2 * i]
+        f[2 * i + 1] = -fy + m * (gy - c * v[2 * i + 1]) + f_ext[2 * i + 1]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=True)
 def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
     """Threaded variant of :func:`fem_bsr_forces` (same arguments)."""
     n = len(mass)
+    gx = gravity[0]
+    gy = gravity[1]
     for i in prange(n):
         fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
         m = mass[i]
         c = damping[i]
-        f[i, 0] = -fx + m * (gravity[0] - c * v[i, 0]) + f_ext[i, 0]
-        f[i, 1] = -fy + m * (gravity[1] - c * v[i, 1]) + f_ext[i, 1]
+        f[2 * i] = -fx + m * (gx - c * v[2 * i]) + f_ext[2 * i]
+        f[2 * i + 1] = -fy + m * (gy - c * v[2 * i + 1]) + f_ext[2 * i + 1]
 
 
 @njit(cache=True)
 def fem_bsr_energy(indptr, indices, blocks, x, X, out):
-    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``."""
+    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``.
+
+    Arguments as in :func:`fem_bsr_forces` (flat ``(2 n,)`` positions).
+    """
     e = 0.0
     for i in range(len(indptr) - 1):
         fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
-        e += fx * (x[i, 0] - X[i, 0]) + fy * (x[i, 1] - X[i, 1])
+        e += fx * (x[2 * i] - X[2 * i]) + fy * (x[2 * i + 1] - X[2 * i + 1])
     out[0] = 0.5 * e
 
 
