@@ -148,8 +148,16 @@ def histogram_error(areas, target_areas, n_bins=None):
     return 0.5 * float(np.abs(h1 - h0).sum())
 
 
+def _group_targets(target_sorted, n_g, total):
+    """An even subsample of ``n_g`` of the sorted targets (its quantiles), scaled to ``total``."""
+    k = np.clip(np.round((np.arange(n_g) + 0.5) / n_g * len(target_sorted) - 0.5), 0,
+                len(target_sorted) - 1).astype(np.int64)
+    t = target_sorted[k]
+    return t * (total / t.sum())
+
+
 def relax_to_areas(seeds, target_areas, box, band, tol=0.1, max_iter=300, gain=1.0, lloyd=0.1,
-                   min_iter=5):
+                   min_iter=5, group_of=None):
     """Move seeds until the histogram of cell areas matches ``target_areas``.
 
     Each step ranks the cells by area and gives the k-th smallest cell the k-th smallest
@@ -159,10 +167,14 @@ def relax_to_areas(seeds, target_areas, box, band, tol=0.1, max_iter=300, gain=1
     the histogram error (:func:`histogram_error`) and ten times the mean relative mismatch
     of the sorted equivalent diameters are both below ``tol``, and returns the best state met.
 
+    ``group_of(centroids) -> (n,) int`` splits the cells into groups (the matrix: cells that
+    will be kept, and the margin below the surface); each group is then matched on its own to
+    the quantiles of the target, so that the kept cells alone follow the distribution.
+
     Returns
     -------
     seeds : (n, 2) float, µm
-    info : dict with ``iterations`` and ``histogram_error``
+    info : dict with ``iterations`` and ``histogram_error`` (the worst group's)
     """
     target_sorted = np.sort(np.asarray(target_areas, dtype=float))
     x = box.wrap(seeds)
@@ -171,16 +183,23 @@ def relax_to_areas(seeds, target_areas, box, band, tol=0.1, max_iter=300, gain=1
     best = (np.inf, x, np.inf)
     for it in range(max_iter + 1):
         a, c, pairs, vec = cell_areas(x, box, band)
-        err = histogram_error(a, target_sorted)
-        # mismatch of the sorted equivalent diameters (drives mean and spread, not just bins)
-        e_size = np.abs(np.sqrt(np.sort(a) / target_sorted) - 1.0).mean()
+        grp = np.zeros(len(a), np.int64) if group_of is None else np.asarray(group_of(c), np.int64)
+        t = np.empty_like(a)
+        err = e_size = 0.0
+        for g in np.unique(grp):
+            sel = np.nonzero(grp == g)[0]
+            tg = _group_targets(target_sorted, len(sel), a[sel].sum()) if group_of is not None else target_sorted
+            order = np.argsort(a[sel])
+            t[sel[order]] = tg
+            err = max(err, histogram_error(a[sel], tg))
+            # mismatch of the sorted equivalent diameters (drives mean and spread, not just bins)
+            e_size = max(e_size, float(np.abs(np.sqrt(a[sel][order] / tg) - 1.0).mean()))
+        t *= a.sum() / t.sum()
         score = max(err, 10.0 * e_size)
         if score < best[0]:
             best = (score, x, err)
         if score < tol and it >= min_iter or it == max_iter:
             break
-        t = np.empty_like(a)
-        t[np.argsort(a)] = target_sorted
         rel = np.clip((t - a) / t, -0.5, 0.5)
         dx = np.zeros_like(x)
         i, j = pairs[:, 0], pairs[:, 1]

@@ -107,7 +107,8 @@ def generate(table, run, rng):
     seeds = np.column_stack([rng.uniform(x0, x0 + L, n), rng.uniform(box.y_lo, box.y_hi, n)])
     band = min(L, 3.0 * d99) if periodic else 3.0 * d99
     seeds, rinfo = relax_to_areas(seeds, target, box, band, tol=table["size_tolerance"],
-                                  max_iter=table["max_iterations"])
+                                  max_iter=table["max_iterations"],
+                                  group_of=lambda c: (c[:, 1] < y_s).astype(np.int64))
     vertices, cells = tessellate(seeds, box, band)
     tol = 1e-9 * max(L, y_top - box.y_lo)
     pinned = (np.abs(vertices[:, 1] - y_top) < tol).astype(int)
