@@ -1,0 +1,1 @@
+"""Users' studies: verification drivers, error against run time, sweeps, comparisons."""
