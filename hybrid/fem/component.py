@@ -224,6 +224,14 @@ class FemComponent(_Base):
                 nonlin[b["offset"]:b["offset"] + b["n_nodes"]] = True
         self._p_follow = np.ascontiguousarray(nonlin[self._loads["p_facets"][:, 0]])
         self._omega2 = None
+        pn = self._loads["p_facets"]
+        self._p_nodes = np.unique(pn[pn >= 0]) if len(pn) else np.zeros(0, np.int64)
+        self._damp_m = self.node_damping * self.node_mass
+        self._has_damping = bool(np.any(self._damp_m > 0))
+        if self._has_damping:
+            self._ledger_nodes = np.arange(self.n_nodes)
+        else:
+            self._ledger_nodes = np.union1d(self._p_nodes, self._loads["dof"] // 2).astype(np.int64)
 
     # ----------------------------------------------------------------- boundary view
     def _boundary_view(self, info):
@@ -255,13 +263,17 @@ class FemComponent(_Base):
     # ----------------------------------------------------------------- state and step
     def init_state(self):
         """Arrays a step changes: ``node_x, node_v, node_f, node_f_ext`` (n, 2), ``t`` (1,),
-        ``load_reaction`` (n_loads, 2) N/m, ``inverted`` (1,) int64 flag."""
+        ``load_reaction`` (n_loads, 2) N/m, ``inverted`` (1,) int64 flag, ``work`` (2,) µJ/m:
+        work done by the loads on the body and energy dissipated by damping, summed by the
+        kicks (``h * power`` at the kick's velocity)."""
         v = np.zeros((self.n_nodes, 2))
         for b in self.bodies:
             v[b["offset"]:b["offset"] + b["n_nodes"]] = b["velocity"]
         st = {"node_x": self.node_X.copy(), "node_v": v, "node_f": np.zeros((self.n_nodes, 2)),
               "node_f_ext": np.zeros((self.n_nodes, 2)), "t": np.zeros(1),
-              "load_reaction": np.zeros((self.n_loads, 2)), "inverted": np.zeros(1, np.int64)}
+              "load_reaction": np.zeros((self.n_loads, 2)), "inverted": np.zeros(1, np.int64),
+              "work": np.zeros(2), "node_f_p": np.zeros((self.n_nodes, 2)),
+              "v_force": np.zeros((self.n_nodes, 2))}
         L = self._loads
         ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"], 0.0,
                       st["node_v"])
@@ -271,6 +283,8 @@ class FemComponent(_Base):
         """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at t; reactions."""
         t = st["t"][0] if t is None else t
         L = self._loads
+        idx = self._ledger_nodes  # nodes whose forces do work the ledger counts
+        v_old = st["node_v"][idx] if len(idx) else None
         ks.fem_kick(st["node_v"], st["node_f"], self.inv_mass_free, h)
         if len(L["dof"]):
             ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"], t,
@@ -278,6 +292,24 @@ class FemComponent(_Base):
             ks.fem_reactions(L["dof"], L["dof_table"], L["dof_row"], L["tab_off"], L["tab_t"],
                              L["tab_v"], t, self.node_mass, st["node_f"], L["kin_rows"],
                              st["load_reaction"])
+        if len(idx):
+            # work of a kick: force times the mean of the velocities before and after it,
+            # the exact kinetic-energy change of a velocity-Verlet kick
+            vm = np.zeros((self.n_nodes, 2)) if len(idx) < self.n_nodes else v_old
+            vm[idx] = 0.5 * (v_old + st["node_v"][idx])
+            if self._has_damping:
+                st["work"][1] += h * float(np.sum(self._damp_m[:, None] * st["v_force"] * vm))
+            if len(L["p_value"]):
+                p = self._p_nodes
+                st["work"][0] += h * float(np.sum(st["node_f_p"][p] * vm[p]))
+            if len(L["dof"]):
+                # imposed DOFs: the load supplies m dv - h f (exact for the imposed jump)
+                d = L["dof"]
+                dv = np.zeros((self.n_nodes, 2))
+                dv[idx] = st["node_v"][idx] - v_old
+                m = self.node_mass[d // 2]
+                fd = st["node_f"].reshape(-1)[d]
+                st["work"][0] += float(np.sum((m * dv.reshape(-1)[d] - h * fd) * vm.reshape(-1)[d]))
 
     def drift(self, st, h, t):
         """``x += h v``, imposed DOFs moving at their velocity at ``t + h/2``."""
@@ -291,6 +323,8 @@ class FemComponent(_Base):
     def compute_forces(self, st, t):
         """Overwrite ``node_f`` with internal, gravity, damping, external and pressure forces."""
         st["t"][0] = t
+        if self._has_damping:
+            st["v_force"][:] = st["node_v"]  # the velocity the damping force uses
         fn = kf.fem_bsr_forces_parallel if self.parallel else kf.fem_bsr_forces
         fn(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"].reshape(-1),
            self._X_flat, st["node_v"].reshape(-1), self.node_mass, self.node_damping,
@@ -301,8 +335,11 @@ class FemComponent(_Base):
         L = self._loads
         if len(L["p_value"]):
             st["load_reaction"][L["p_rows"]] = 0.0
+            fp = st["node_f_p"]
+            fp[self._p_nodes] = 0.0
             ks.fem_pressure(L["p_facets"], L["p_value"], L["p_row"], self._p_follow,
-                            self.period, st["node_x"], self.node_X, st["node_f"], st["load_reaction"])
+                            self.period, st["node_x"], self.node_X, fp, st["load_reaction"])
+            st["node_f"][self._p_nodes] += fp[self._p_nodes]
 
     def boundary_kinematics(self, st, x_out, v_out):
         """Positions (µm) and velocities (m/s) of the boundary nodes, ``(n_boundary, 2)``."""
@@ -320,14 +357,48 @@ class FemComponent(_Base):
             self._omega2 = _largest_eig(self.K, np.repeat(self.node_mass, 2))
         return self._omega2
 
-    def omega2_contact(self, k_point, rec=None):
-        """Largest ``k / m`` (1/µs^2) of contact springs on boundary nodes.
+    def omega2_contact(self, st, rec=None):
+        """Largest squared angular frequency (1/µs^2) added by contact springs on FEM nodes.
 
-        ``k_point`` : (n_boundary, 3) or (n_boundary,) float, N/m/µm (first column used).
+        ``rec``: the interface's contact records (``count``, ``a_body``, ``b_body``,
+        ``a_point``, ``b_point0``, ``b_point1``, ``xi``, ``k_n``, ``k_t`` N/m/µm, ``a_w``,
+        ``b_w`` inverse masses).  Each record adds ``f k (w)`` to the node(s) of this
+        component it touches, ``f = 1 + sqrt(w_other / w_self)`` sharing the pair's stiffness
+        between its sides (exact against a fixed body), segment ends weighted by ``1 - xi``
+        and ``xi``; springs on one node add up; the bound is the largest node sum.  Called
+        with an array ``(n_boundary,)`` or ``(n_boundary, 3)`` of stiffnesses instead, it
+        returns ``max k / m`` over the boundary nodes.
         """
-        k = np.asarray(k_point if rec is None else rec, float)
-        k = k[:, 0] if k.ndim == 2 else k
-        return float(np.max(k * self.boundary_inv_mass)) if len(k) else 0.0
+        if rec is None:
+            k = np.asarray(st, float)
+            k = k[:, 0] if k.ndim == 2 else k
+            return float(np.max(k * self.boundary_inv_mass)) if len(k) else 0.0
+        if not rec.get("count"):
+            return 0.0
+        k = rec["k_n"] + rec["k_t"]
+        pts, vals = [], []
+        for side in ("a", "b"):
+            mine = np.isin(rec[f"{side}_body"], self.body_index)
+            if not mine.any():
+                continue
+            ws = rec[f"{side}_w"][mine]
+            wo = rec["b_w" if side == "a" else "a_w"][mine]
+            f = 1.0 + np.sqrt(np.divide(wo, ws, out=np.zeros_like(ws), where=ws > 0))
+            kk = f * k[mine] * ws
+            if side == "a":
+                pts.append(rec["a_point"][mine])
+                vals.append(kk)
+            else:
+                xi = rec["xi"][mine]
+                pts += [rec["b_point0"][mine], rec["b_point1"][mine]]
+                vals += [kk * (1 - xi), kk * xi]
+        if not pts:
+            return 0.0
+        p = np.concatenate(pts)
+        u, inv = np.unique(p, return_inverse=True)
+        acc = np.zeros(len(u))
+        np.add.at(acc, inv, np.concatenate(vals))
+        return float(acc.max())
 
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs)."""

@@ -149,3 +149,33 @@ def test_fem_scene_without_fem_bodies_does_not_import_scikit_fem():
     env = dict(os.environ, PYTHONPATH=os.getcwd())
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_fem_energy_ledger_balances_for_a_pushed_damped_block():
+    mat = dict(model="linear-elastic", E=2110.0, nu=0.3, density=8900.0, damping=2.0)
+    rows = [[0.0, 0.0, "free"], [0.01, 1.0, "free"], [0.02, 0.0, "free"]]
+    c = build([body([0, 0, 4, 1], 0.25, "P1")],
+              [load(0, "left", "velocity_table", rows), load(1, "right", "pressure", 3.0)],
+              material=mat)
+    st = c.init_state()
+    from hybrid.fem.solve import step
+
+    dt = 0.3 * 2 / np.sqrt(c.omega2_bulk())
+    c.compute_forces(st, 0.0)
+    t = 0.0
+    while t < 0.05:
+        t = step(c, st, dt, t)
+    kin, el = c.energies(st)
+    ext, diss = st["work"]
+    assert ext > 0 and diss > 0 and el > 0
+    assert kin + el + diss - ext == pytest.approx(0.0, abs=2e-3 * ext)
+
+
+def test_fem_omega2_contact_from_interface_records():
+    c = build([body([0, 0, 1, 1], 0.5, "P1")])
+    b = c.boundary_node[0]
+    rec = {"count": 1, "a_body": np.array([0]), "b_body": np.array([7]),
+           "a_point": np.array([3]), "b_point0": np.array([9]), "b_point1": np.array([10]),
+           "xi": np.array([0.5]), "k_n": np.array([100.0]), "k_t": np.array([0.0]),
+           "a_w": np.array([1.0 / c.node_mass[b]]), "b_w": np.array([0.0])}
+    assert c.omega2_contact(c.init_state(), rec) == pytest.approx(100.0 / c.node_mass[b])
