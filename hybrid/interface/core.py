@@ -13,6 +13,7 @@ that no point moves more than ``skin / 4`` in one step.
 
 import numpy as np
 
+from ..kernels.bonds import bond_forces
 from ..kernels.contact import candidate_groups, group_geometry, mohr_coulomb_forces
 from ..kernels.detection import build_candidates, max_displacement, min_image
 
@@ -66,6 +67,7 @@ class Interface:
         gid = {name: k for k, name in enumerate(group_names)}
         self.pair_law = np.full((max(g, 1), max(g, 1)), -1, np.int64)
         kn, kt, mu, zeta = [], [], [], []
+        czm = {k: [] for k in ("k0", "p_lim", "delta_res", "p_res", "dD_f", "p_f", "mag", "gap", "is")}
         self.czm_laws = []
         for j, ct in enumerate(contacts):
             a, b = (gid[x] for x in ct["between"])
@@ -73,16 +75,34 @@ class Interface:
             if ct["law"] == "mohr-coulomb":
                 kn.append(ct["k_n"]); kt.append(ct.get("k_t", ct["k_n"]))
                 mu.append(ct["mu"]); zeta.append(ct.get("damping", 0.0))
+                for k in czm:
+                    czm[k].append(0.0)
             else:
                 ab = ct.get("after_break", {})
                 kn.append(ct["k0"]); kt.append(ct["k0"])
                 mu.append(ab.get("mu", 0.3)); zeta.append(ab.get("damping", 0.0))
                 self.czm_laws.append(j)
+                for k, key in (("k0", "k0"), ("p_lim", "p_lim"), ("delta_res", "delta_res"),
+                               ("p_res", "p_res"), ("p_f", "p_f"), ("gap", "bond_gap")):
+                    czm[k].append(float(ct.get(key, 0.0)))
+                czm["dD_f"].append(float(ct.get("dD_f", 0.0)) if ct["law"] == "czm-fatigue" else 0.0)
+                czm["mag"].append(ct.get("fatigue_mode", "magnitude") == "magnitude")
+                czm["is"].append(True)
         self.law_kn = np.array(kn, float)
         self.law_kt = np.array(kt, float)
         self.law_mu = np.array(mu, float)
         self.law_zeta = np.array(zeta, float)
         self.max_zeta = float(self.law_zeta.max()) if len(zeta) else 0.0
+        self.law_is_czm = np.array(czm["is"], bool)
+        self.czm_k0 = np.array(czm["k0"], float)
+        self.czm_p_lim = np.array(czm["p_lim"], float)
+        self.czm_delta_res = np.array(czm["delta_res"], float)
+        self.czm_p_res = np.array(czm["p_res"], float)
+        self.czm_dD_f = np.array(czm["dD_f"], float)
+        self.czm_p_f = np.array(czm["p_f"], float)
+        self.czm_magnitude = np.array(czm["mag"], bool)
+        self.czm_bond_gap = np.array(czm["gap"], float)
+        self.has_bonds = bool(self.czm_laws)
         self.active = bool(len(contacts)) and n > 0
 
     # ------------------------------------------------------------------------------
@@ -100,7 +120,76 @@ class Interface:
         self.gather_kinematics(st, comp_states)
         self._finish_setup(st)
         self.rebuild(st)
+        if self.has_bonds:
+            self._create_bonds(st)
+            self._map_bonds(st)
         return st
+
+    def _create_bonds(self, st):
+        """Bonds at t = 0: point-segment pairs of CZM groups closer than bond_gap."""
+        g = len(st["grp_pt"])
+        seg_ = np.full(g, -1, np.int64)
+        xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
+        if g:
+            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], st["grp_pt"],
+                           st["cand_seg"], self.period, True, seg_, xi, gap, ln, nrm)
+        ok = seg_ >= 0
+        law = np.full(g, -1, np.int64)
+        law[ok] = self.pair_law[self.pt_group[st["grp_pt"][ok]], self.pt_group[self.seg[seg_[ok], 0]]]
+        is_czm = np.zeros(g, bool)
+        is_czm[ok] = self.law_is_czm[law[ok]]
+        bonded = is_czm & (np.abs(gap) <= np.where(is_czm, self.czm_bond_gap[np.maximum(law, 0)], -1.0))
+        from .laws.czm import HIST_SIZE
+
+        m = int(bonded.sum())
+        st.update({
+            "bond_pt": st["grp_pt"][bonded].copy(), "bond_seg": seg_[bonded].copy(),
+            "bond_body": st["grp_body"][bonded].copy(), "bond_law": law[bonded].copy(),
+            "bond_gap0": gap[bonded].copy(), "bond_xi0": xi[bonded].copy(),
+            "bond_hist": np.zeros((m, HIST_SIZE)), "bond_pn": np.zeros(m), "bond_pt_": np.zeros(m),
+            "bond_len": ln[bonded].copy(), "bond_energy": np.zeros(1), "bond_diss": np.zeros(1),
+        })
+        nbod = len(self.body_group)
+        st["bond_key"] = st["bond_pt"] * nbod + st["bond_body"]
+
+    def _map_bonds(self, st):
+        """Groups carried by an intact bond skip the Mohr-Coulomb law (after each rebuild)."""
+        if "bond_key" not in st or not len(st["grp_pt"]):
+            st["bond_group"] = np.full(len(st.get("bond_key", ())), -1, np.int64)
+            return
+        key = st["grp_key"]
+        pos = np.minimum(np.searchsorted(key, st["bond_key"]), len(key) - 1)
+        st["bond_group"] = np.where(key[pos] == st["bond_key"], pos, -1)
+        self._update_skip(st)
+
+    def _update_skip(self, st):
+        from .laws.czm import HIST_BROKEN
+
+        bg = st["bond_group"]
+        ok = bg >= 0
+        st["grp_skip"][bg[ok]] = st["bond_hist"][ok, HIST_BROKEN] == 0.0
+
+    def bond_counts(self, st):
+        """Per body: number of bonds and of broken bonds (a bond counts for both its bodies)."""
+        nbod = len(self.body_group)
+        if "bond_pt" not in st:
+            return np.zeros(nbod, np.int64), np.zeros(nbod, np.int64)
+        from .laws.czm import HIST_BROKEN
+
+        bodies = np.concatenate([self.pt_body[st["bond_pt"]], st["bond_body"]])
+        broken = np.tile(st["bond_hist"][:, HIST_BROKEN] > 0, 2)
+        return (np.bincount(bodies, minlength=nbod),
+                np.bincount(bodies, weights=broken, minlength=nbod).astype(np.int64))
+
+    def point_damage(self, st):
+        """(n_points,) float: the damage D of the bond of each bonded boundary point (max), else 0."""
+        d = np.zeros(self.n_points)
+        if "bond_pt" in st and len(st["bond_pt"]):
+            np.maximum.at(d, st["bond_pt"], st["bond_hist"][:, 0])
+            a = self.seg[st["bond_seg"]]
+            np.maximum.at(d, a[:, 0], st["bond_hist"][:, 0])
+            np.maximum.at(d, a[:, 1], st["bond_hist"][:, 0])
+        return d
 
     def _finish_setup(self, st):
         x = st["x"]
@@ -123,6 +212,8 @@ class Interface:
         self.body_rank = np.empty(nbod, np.int64)
         self.body_rank[order] = np.arange(nbod)
         self.skin = 0.5 * float(mean_len[np.isfinite(mean_len)].min())
+        if self.has_bonds:  # every bonded pair must be a candidate at t = 0
+            self.skin = max(self.skin, 1.5 * float(self.czm_bond_gap.max()))
         self.max_cells = 4 * (n + len(self.seg)) + 64
 
     # ------------------------------------------------------------------------------
@@ -177,10 +268,22 @@ class Interface:
         self.body_clen = np.zeros(nbod)
         st["x_ref"][:] = x
         st["n_rebuilds"][0] += 1
+        if "bond_key" in st:
+            self._map_bonds(st)
 
     def compute(self, st, dt):
         """Contact forces of this step into ``st["f"]`` (zeroed first)."""
         st["f"][:] = 0.0
+        if "bond_pt" in st and len(st["bond_pt"]):
+            eb = np.zeros(2)
+            bond_forces(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.period, st["bond_pt"],
+                        st["bond_seg"], st["bond_law"], st["bond_gap0"], st["bond_xi0"], self.czm_k0,
+                        self.czm_p_lim, self.czm_delta_res, self.czm_p_res, self.czm_dD_f, self.czm_p_f,
+                        self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_pt_"], st["bond_len"],
+                        st["f"], eb)
+            st["bond_energy"][0] = eb[0]
+            st["bond_diss"][0] += eb[1]
+            self._update_skip(st)  # a bond broken now hands its pair to Mohr-Coulomb this step
         if not self.active or len(st["grp_pt"]) == 0:
             st["energy"][0] = 0.0
             return
@@ -241,7 +344,7 @@ class Interface:
             "x_c": x[a0] + xc[:, None] * dseg, "normal": nrm,
             # a frictionless law has no tangential spring
             "k_n": self.law_kn[law] * trib,
-            "k_t": np.where(self.law_mu[law] > 0, self.law_kt[law], 0.0) * trib,
+            "k_t": np.where((self.law_mu[law] > 0) | self.law_is_czm[law], self.law_kt[law], 0.0) * trib,
             "a_w": self.pt_inv_mass[gpt], "b_w": wb,
         })
         return rec

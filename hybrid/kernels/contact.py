@@ -14,7 +14,7 @@ from numba import njit
 
 from .detection import min_image
 
-__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups", "CORNER_COS"]
+__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups", "tributary", "CORNER_COS"]
 
 #: the contact face ends where the other boundary turns by more than 30 degrees
 CORNER_COS = np.cos(np.radians(30.0))
@@ -45,6 +45,44 @@ def candidate_groups(cand_pt, cand_seg, seg, pt_body, out_n):
     start[g] = m
     out_n[0] = g
     return start[: g + 1].copy(), gpt[:g].copy(), gbody[:g].copy()
+
+
+@njit(cache=True, inline="always")
+def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
+    """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg).
+
+    Half of each segment adjacent to i, projected on t, clipped at the ends of the contact
+    face where the other boundary turns by more than 30 degrees (so that a face of length L
+    carries exactly L whatever the two spacings).
+    """
+    lo_lim = -np.inf
+    hi_lim = np.inf
+    sp_m = seg_of_b[a]
+    if sp_m >= 0:
+        pm = seg[sp_m, 0]
+        ex = min_image(x[a, 0] - x[pm, 0], period)
+        ey = x[a, 1] - x[pm, 1]
+        if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
+            lo_lim = -xi * lseg
+    sn_m = seg_of_a[b]
+    if sn_m >= 0:
+        qm = seg[sn_m, 1]
+        ex = min_image(x[qm, 0] - x[b, 0], period)
+        ey = x[qm, 1] - x[b, 1]
+        if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
+            hi_lim = (1.0 - xi) * lseg
+    trib = 0.0
+    sp = seg_of_b[i]
+    if sp >= 0:
+        p = seg[sp, 0]
+        o = 0.5 * (min_image(x[p, 0] - x[i, 0], period) * tx + (x[p, 1] - x[i, 1]) * ty)
+        trib += abs(min(max(o, lo_lim), hi_lim))
+    sn = seg_of_a[i]
+    if sn >= 0:
+        q = seg[sn, 1]
+        o = 0.5 * (min_image(x[q, 0] - x[i, 0], period) * tx + (x[q, 1] - x[i, 1]) * ty)
+        trib += abs(min(max(o, lo_lim), hi_lim))
+    return trib
 
 
 @njit(cache=True)
@@ -109,37 +147,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, grp_start, grp_pt, cand_seg, peri
         g_n[g, 1] = -tx
         g_xi[g] = bxi
         g_gap[g] = bgap
-        # tributary: half of each adjacent segment of i, projected on the contact tangent,
-        # clipped at the ends of the contact face where the other boundary turns sharply
-        lo_lim = -np.inf
-        hi_lim = np.inf
-        lseg = ln
-        sp_m = seg_of_b[a]
-        if sp_m >= 0:
-            pm = seg[sp_m, 0]
-            ex = min_image(x[a, 0] - x[pm, 0], period)
-            ey = x[a, 1] - x[pm, 1]
-            if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
-                lo_lim = -bxi * lseg
-        sn_m = seg_of_a[b]
-        if sn_m >= 0:
-            qm = seg[sn_m, 1]
-            ex = min_image(x[qm, 0] - x[b, 0], period)
-            ey = x[qm, 1] - x[b, 1]
-            if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
-                hi_lim = (1.0 - bxi) * lseg
-        trib = 0.0
-        sp = seg_of_b[i]
-        if sp >= 0:
-            p = seg[sp, 0]
-            o = 0.5 * (min_image(x[p, 0] - x[i, 0], period) * tx + (x[p, 1] - x[i, 1]) * ty)
-            trib += abs(min(max(o, lo_lim), hi_lim))
-        sn = seg_of_a[i]
-        if sn >= 0:
-            q = seg[sn, 1]
-            o = 0.5 * (min_image(x[q, 0] - x[i, 0], period) * tx + (x[q, 1] - x[i, 1]) * ty)
-            trib += abs(min(max(o, lo_lim), hi_lim))
-        g_len[g] = trib
+        g_len[g] = tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, bxi, ln, period)
 
 
 @njit(cache=True)

@@ -1,0 +1,92 @@
+"""Cohesive bonds: the triangular CZM with fatigue between a node and a segment of another body.
+
+One bond per bonded boundary node (one pass, one D): the law applied once, so a bonded face
+of length L opened uniformly by d carries p(d) L.  Openings are measured from the bonded
+configuration: normal ``gap - gap0``, tangential ``(xi - xi0) * |segment|``.
+"""
+
+import numpy as np
+from numba import njit
+
+from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
+from .contact import tributary
+from .detection import min_image
+
+__all__ = ["bond_forces", "bond_openings"]
+
+
+@njit(cache=True, inline="always")
+def _bond_frame(x, seg, i, s, period):
+    a = seg[s, 0]
+    b = seg[s, 1]
+    dx = min_image(x[b, 0] - x[a, 0], period)
+    dy = x[b, 1] - x[a, 1]
+    ln = np.sqrt(dx * dx + dy * dy)
+    tx = dx / ln
+    ty = dy / ln
+    rx = min_image(x[i, 0] - x[a, 0], period)
+    ry = x[i, 1] - x[a, 1]
+    xi = (rx * tx + ry * ty) / ln
+    gap = rx * ty - ry * tx
+    return a, b, ln, tx, ty, xi, gap
+
+
+@njit(cache=True)
+def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
+    """Gap (µm) and segment parameter of every bond's node, for setting up references."""
+    for k in range(bond_pt.shape[0]):
+        a, b, ln, tx, ty, xi, gap = _bond_frame(x, seg, bond_pt[k], bond_seg[k], period)
+        gap_out[k] = gap
+        xi_out[k] = xi
+
+
+@njit(cache=True)
+def bond_forces(x, seg, seg_of_a, seg_of_b, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
+                law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
+                bond_pn, bond_pt_, bond_len, f, energy):
+    """Cohesive forces of all intact bonds for one step; damage updated in ``hist``.
+
+    Parameters
+    ----------
+    x : (n, 2) float, boundary points, µm
+    bond_pt, bond_seg, bond_law : (m,) int64: node, segment, law index of each bond
+    bond_gap0, bond_xi0 : (m,) float: gap (µm) and parameter at bonding
+    law_* : (n_laws,) float / bool: k0 (MPa/µm), p_lim, delta_res, p_res, dD_f, p_f, magnitude mode
+    hist : (m, HIST_SIZE) float, the law's history rows, updated
+    bond_pn, bond_pt_ : (m,) float, out: normal (> 0 tensile) and tangential tractions, MPa
+    bond_len : (m,) float, out: tributary length, µm
+    f : (n, 2) float, accumulated forces on boundary points, N/m
+    energy : (2,) float: [0] stored (set), [1] damage dissipation (accumulated), µJ/m
+    """
+    stored = 0.0
+    for k in range(bond_pt.shape[0]):
+        if hist[k, HIST_BROKEN] > 0.0:
+            bond_pn[k] = 0.0
+            bond_pt_[k] = 0.0
+            continue
+        i = bond_pt[k]
+        a, b, ln, tx, ty, xi, gap = _bond_frame(x, seg, i, bond_seg[k], period)
+        law = bond_law[k]
+        open_n = gap - bond_gap0[k]
+        open_t = (xi - bond_xi0[k]) * ln
+        l = tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, min(max(xi, 0.0), 1.0), ln, period)
+        pn, pt, dd = czm_bond_update(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
+                                     law_pres[law], law_dDf[law], law_pf[law], law_mag[law], hist[k])
+        energy[1] += dd * l
+        if hist[k, HIST_BROKEN] == 0.0:
+            stored += l * czm_stored_energy(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
+                                            law_pres[law], hist[k])
+        bond_pn[k] = pn
+        bond_pt_[k] = pt
+        bond_len[k] = l
+        nx = ty
+        ny = -tx
+        fx = -l * (pn * nx + pt * tx)
+        fy = -l * (pn * ny + pt * ty)
+        f[i, 0] += fx
+        f[i, 1] += fy
+        f[a, 0] -= (1.0 - xi) * fx
+        f[a, 1] -= (1.0 - xi) * fy
+        f[b, 0] -= xi * fx
+        f[b, 1] -= xi * fy
+    energy[0] = stored
