@@ -15,7 +15,7 @@ import numpy as np
 
 from hybrid.generate import validate_generator
 from hybrid.generate import voronoi_matrix as vm
-from hybrid.generate.metrics import boundary_within, equivalent_diameters
+from hybrid.generate.metrics import bonded_fraction, equivalent_diameters
 from hybrid.roughness import moments, profile
 
 TABLE2 = {"Ra": 0.5331, "Rq": 0.6048, "Rsk": 0.5804, "Rku": 2.0864}
@@ -46,9 +46,7 @@ def report(seeds, keys, bonding=True):
                "hist": info["histogram_error"], "iters": info["iterations"], "collapsed": info["collapsed"],
                "cut": info["cut"], "s": info["seconds"]}
         if bonding:
-            internal, _ = boundary_within(info["raw"], 0.01, period=L)
-            bonded, _ = boundary_within(polys, 0.01, period=L)
-            row["bonded"] = bonded / internal
+            row["bonded"] = bonded_fraction(polys, 0.01, L, y_top=20.0)["fraction"]
         rows.append(row)
     return t, rows
 
@@ -73,19 +71,24 @@ def main():
     print(f"{'mean':8s}" + "".join(f"{mean[k]:9.4f}" for k in TABLE2) + f"   distance to Table 2: {distance(mean):.3f}")
     if not args.scan:
         return
-    print("\nscan (mean over seeds; distance = sum of squared relative deviations from Table 2):")
-    print(f"{'cv':>5s}{'keep':>6s}{'angle':>6s}{'edge/d':>7s}" + "".join(f"{k:>8s}" for k in TABLE2) + f"{'dist':>7s}")
-    results = []
-    for cv, keep, ang, edge in itertools.product((0.2, 0.35, 0.5), (0.3, 0.4, 0.5, 0.6, 0.7), (0.0, 30.0, 60.0),
-                                                 (0.05, 0.1, 0.2)):
-        keys = {"size": {"mean": 2.3, "cv": cv}, "keep_fraction": keep, "min_angle_deg": ang, "min_edge": edge * 2.3}
+    print("\nscan (mean over seeds; distance = sum of squared relative deviations from Table 2)")
+
+    def run(cv, keep, ang, edge):
+        keys = {"size": {"mean": 2.3, "cv": cv}, "keep_fraction": keep, "min_angle_deg": ang,
+                "min_edge": edge * 2.3}
         _, rs = report(seeds, keys, bonding=False)
         m = {k: np.mean([r[k] for r in rs]) for k in TABLE2}
-        results.append((distance(m), cv, keep, ang, edge, m))
-    results.sort(key=lambda r: r[0])
-    for dist, cv, keep, ang, edge, m in results[:15]:
-        print(f"{cv:5.2f}{keep:6.2f}{ang:6.0f}{edge:7.2f}" + "".join(f"{m[k]:8.3f}" for k in TABLE2) + f"{dist:7.3f}")
+        print(f"{cv:5.2f}{keep:6.2f}{ang:6.0f}{edge:7.2f}" + "".join(f"{m[k]:8.3f}" for k in TABLE2)
+              + f"{distance(m):7.3f}", flush=True)
+        return distance(m), cv, keep
 
+    head = f"{'cv':>5s}{'keep':>6s}{'angle':>6s}{'edge/d':>7s}" + "".join(f"{k:>8s}" for k in TABLE2) + f"{'dist':>7s}"
+    print("1. spread and keep rule, default cleaning\n" + head)
+    best = min(run(cv, keep, 30.0, 0.1) for cv, keep in itertools.product((0.1, 0.15, 0.2, 0.25, 0.35),
+                                                                          (0.2, 0.25, 0.3, 0.4, 0.5)))
+    print(f"2. cleaning thresholds at the best (cv {best[1]}, keep_fraction {best[2]})\n" + head)
+    for ang, edge in itertools.product((0.0, 30.0, 45.0, 60.0), (0.0, 0.1, 0.2)):
+        run(best[1], best[2], ang, edge)
 
 if __name__ == "__main__":
     main()

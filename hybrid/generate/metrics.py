@@ -16,7 +16,7 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-__all__ = ["equivalent_diameters", "boundary_within", "overlapping_pairs", "fourier_descriptors"]
+__all__ = ["equivalent_diameters", "boundary_within", "bonded_fraction", "overlapping_pairs", "fourier_descriptors"]
 
 
 def equivalent_diameters(polygons):
@@ -51,8 +51,14 @@ def boundary_within(polygons, gap, period=None, h=0.05):
     total : float, µm, the whole perimeter
     """
     p0, p1, own = _pieces(polygons, h)
-    mid = 0.5 * (p0 + p1)
     ln = np.hypot(*(p1 - p0).T)
+    hit = _within(p0, p1, own, gap, period)
+    return float(ln[hit].sum()), float(ln.sum())
+
+
+def _within(p0, p1, own, gap, period):
+    """Which pieces ``p0 -> p1`` have their midpoint within ``gap`` of a piece of another owner."""
+    mid = 0.5 * (p0 + p1)
     q0, q1, qown = p0, p1, own
     if period is not None:
         sh = np.array([period, 0.0])
@@ -67,8 +73,42 @@ def boundary_within(polygons, gap, period=None, h=0.05):
     d = b - a
     t = np.clip(np.einsum("nkj,nkj->nk", mid[:, None, :] - a, d) / np.maximum(np.einsum("nkj,nkj->nk", d, d), 1e-300), 0, 1)
     dist = np.hypot(*(a + t[..., None] * d - mid[:, None, :]).transpose(2, 0, 1))
-    hit = np.any((dist <= gap) & (qown[idx] != own[:, None]), axis=1)
-    return float(ln[hit].sum()), float(ln.sum())
+    return np.any((dist <= gap) & (qown[idx] != own[:, None]), axis=1)
+
+
+def bonded_fraction(polygons, gap, period, y_top=None, h=0.05):
+    """Fraction of the internal boundary of a matrix sample that would bond at t = 0.
+
+    Every boundary piece (at most ``h`` long) is *bonded* when within ``gap`` of another
+    polygon, *top* when it lies on the line ``y = y_top`` (bonded to the base, not to a grain),
+    *exterior* when it faces the debris: its midpoint pushed ``h`` outward along its normal
+    lies below the lower envelope of the sample. All others are *internal but unbonded*
+    (the walls of the small voids left by cut corners, and pieces of a grain's side in a deep
+    notch, counted conservatively).
+
+    Returns
+    -------
+    dict
+        ``fraction = bonded / (bonded + unbonded_internal)``, and the lengths (µm)
+        ``bonded``, ``unbonded_internal``, ``exterior``, ``top``.
+    """
+    from hybrid.roughness import profile
+
+    p0, p1, own = _pieces(polygons, h)
+    mid = 0.5 * (p0 + p1)
+    ln = np.hypot(*(p1 - p0).T)
+    hit = _within(p0, p1, own, gap, period)
+    top = np.zeros(len(ln), bool) if y_top is None else (np.abs(p0[:, 1] - y_top) < 1e-9) & (np.abs(p1[:, 1] - y_top) < 1e-9)
+    t = (p1 - p0) / np.maximum(ln, 1e-300)[:, None]
+    out_pt = mid + h * np.column_stack([t[:, 1], -t[:, 0]])  # outward normal of a CCW boundary
+    step = h / 2
+    x, z = profile(polygons, period, step)
+    env = -np.interp(np.mod(out_pt[:, 0], period), np.r_[x, period], np.r_[z, z[0]])
+    ext = ~hit & ~top & (out_pt[:, 1] < env)
+    unb = ~hit & ~top & ~ext
+    b, u = float(ln[hit].sum()), float(ln[unb].sum())
+    return {"fraction": b / (b + u), "bonded": b, "unbonded_internal": u, "exterior": float(ln[ext].sum()),
+            "top": float(ln[top].sum())}
 
 
 def overlapping_pairs(polygons, period=None, tol=1e-9):

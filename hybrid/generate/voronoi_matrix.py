@@ -23,14 +23,14 @@ __all__ = ["validate", "generate", "expand", "DEFAULT_CV", "DEFAULT_SIZE"]
 
 #: coefficient of variation of the grain diameters when the case gives none (the paper gives
 #: no spread for its lognormal; see docs/physics/generators.md)
-DEFAULT_CV = 0.35
+DEFAULT_CV = 0.2
 DEFAULT_SIZE = {"distribution": "lognormal", "mean": 2.3, "cv": DEFAULT_CV}
 #: cleaning defaults: corners sharper than this are cut (degrees), edges shorter than this
 #: fraction of the mean grain size are collapsed
 DEFAULT_MIN_ANGLE_DEG = 30.0
 DEFAULT_MIN_EDGE_FRACTION = 0.1
 #: a cell crossing the surface line is kept whole if this fraction of its area lies above it
-DEFAULT_KEEP_FRACTION = 0.5
+DEFAULT_KEEP_FRACTION = 0.25
 
 
 def validate(table, where):

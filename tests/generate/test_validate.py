@@ -21,7 +21,7 @@ def test_validate_matrix_defaults():
     assert t["model"] == "meshfree" and t["node_spacing"] == 0.1
     assert t["size"]["distribution"] == "lognormal"
     assert t["min_angle_deg"] == 30.0 and t["min_edge"] == pytest.approx(0.23, rel=1e-3)
-    assert t["keep_fraction"] == 0.5 and t["x"] is None
+    assert t["keep_fraction"] == 0.25 and t["x"] is None
 
 
 def test_validate_debris_defaults():

@@ -9,7 +9,7 @@ from hybrid.errors import CaseError
 from hybrid.generate import expand, validate_generator
 from hybrid.generate import voronoi_matrix as vm
 from hybrid.generate.clean import polygon_area
-from hybrid.generate.metrics import boundary_within
+from hybrid.generate.metrics import bonded_fraction, boundary_within
 from hybrid.roughness import moments, profile
 
 L = 40.0
@@ -89,7 +89,7 @@ def _dist_to_boundary(pt, poly):
 
 
 def test_voronoi_matrix_top_flat_bottom_whole_cells(sample):
-    t, polys, _ = sample
+    t, polys, info = sample
     x, z_top = profile(polys, L, 0.05, side="top")
     np.testing.assert_allclose(z_top, 8.0, atol=1e-9)
     x, z = profile(polys, L, 0.05)
@@ -98,8 +98,9 @@ def test_voronoi_matrix_top_flat_bottom_whole_cells(sample):
     crossing = [p for p in polys if p[:, 1].min() < 0.0]
     assert len(crossing) > 3
     for p in crossing:
-        assert vm._fraction_above(p, 0.0) >= t["keep_fraction"] - 1e-12
         assert not np.any(np.abs(p[:, 1]) < 1e-9)  # no vertex on the surface line: not clipped
+    for p in info["raw"]:  # the keep rule, on the cells before cleaning
+        assert vm._fraction_above(p, 0.0) >= t["keep_fraction"] - 1e-12
     assert abs(z.mean()) < 0.5 * 2.3
 
 
@@ -122,11 +123,23 @@ def test_voronoi_matrix_cleaning_removes_acute_angles_and_tiny_edges(sample):
 
 def test_voronoi_matrix_bonded_fraction_of_internal_boundary(sample):
     _, polys, info = sample
-    internal, _ = boundary_within(info["raw"], 0.01, period=L)
-    bonded, _ = boundary_within(polys, 0.01, period=L)
-    fraction = bonded / internal
-    print(f"bonded fraction of the internal boundary at t = 0: {fraction:.4f}")
-    assert fraction >= 0.95
+    b = bonded_fraction(polys, 0.01, L, y_top=8.0)
+    print(f"bonded fraction of the internal boundary at t = 0: {b['fraction']:.4f} "
+          f"({info['cut']} corners cut, {info['collapsed']} edges collapsed)")
+    assert b["fraction"] >= 0.95
+    assert b["top"] == pytest.approx(L)  # the flat top, bonded to the base, not to grains
+    assert b["exterior"] > L  # the rough bottom is longer than the period
+
+
+def test_voronoi_matrix_bonded_fraction_sees_the_voids_of_cut_corners():
+    t = table(min_angle_deg=80.0)
+    polys, info = vm.generate(t, RUN, np.random.default_rng(3))
+    b = bonded_fraction(polys, 0.01, L, y_top=8.0)
+    raw = bonded_fraction(info["raw"], 0.01, L, y_top=8.0)
+    assert info["cut"] > 20
+    assert raw["fraction"] > 0.999
+    assert b["unbonded_internal"] > 10 * raw["unbonded_internal"]
+    assert b["fraction"] < raw["fraction"]
 
 
 def test_voronoi_matrix_walls_when_not_periodic():

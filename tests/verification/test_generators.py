@@ -14,7 +14,7 @@ import pytest
 from hybrid.generate import validate_generator
 from hybrid.generate import fourier_debris as fd
 from hybrid.generate import voronoi_matrix as vm
-from hybrid.generate.metrics import boundary_within, equivalent_diameters, fourier_descriptors
+from hybrid.generate.metrics import bonded_fraction, equivalent_diameters, fourier_descriptors
 from hybrid.roughness import moments, profile
 
 TABLE2 = {"Ra": 0.5331, "Rq": 0.6048, "Rsk": 0.5804, "Rku": 2.0864}
@@ -52,12 +52,11 @@ def test_generators_paper_like_matrix_roughness_next_to_table2():
     polys, info = vm.generate(t, {"periodic_x": 200.0}, np.random.default_rng(0))
     x, z = profile(polys, 200.0, 0.05)
     m = moments(z)
-    internal, _ = boundary_within(info["raw"], 0.01, period=200.0)
-    bonded, _ = boundary_within(polys, 0.01, period=200.0)
+    frac = bonded_fraction(polys, 0.01, 200.0, y_top=20.0)["fraction"]
     print("\n          " + "".join(f"{k:>9s}" for k in TABLE2))
     print("Table 2   " + "".join(f"{v:9.4f}" for v in TABLE2.values()))
     print("generated " + "".join(f"{m[k]:9.4f}" for k in TABLE2))
-    print(f"bonded fraction {bonded / internal:.4f}, {len(polys)} grains")
-    assert bonded / internal >= 0.95
+    print(f"bonded fraction {frac:.4f}, {len(polys)} grains")
+    assert frac >= 0.95
     # same order of magnitude as the paper: a rough bottom of whole grains, a fraction of a grain
     assert 0.1 * TABLE2["Ra"] < m["Ra"] < 3 * TABLE2["Ra"]
