@@ -208,9 +208,9 @@ class FemComponent(_Base):
         self._nh_groups = [g for g in self.groups if g["nonlinear"]]
         self.facets = np.vstack(facets) if facets else np.zeros((0, 3), np.int64)
         self._boundary_view(info)
-        self.load_list = [ld for ld in loads]
+        #: the load dicts on its bodies; reaction row k of the state is ``loads[k]``
+        self.loads = [dict(ld) for _, ld in loads]
         self.n_loads = len(loads)
-        self.loads = loads
         self._loads = flatten_loads(list(enumerate(dict(ld) for _, ld in loads)), info, self.n_nodes)
         imf = np.repeat((1.0 / self.node_mass)[:, None], 2, axis=1)
         imf.reshape(-1)[self._loads["dof"]] = 0.0

@@ -10,7 +10,7 @@ import numpy as np
 from hybrid.fem.component import FemComponent
 from hybrid.fem.solve import relax
 
-__all__ = ["flamant_stress", "flamant", "stress_error"]
+__all__ = ["flamant_stress", "flamant", "stress_error", "hertz", "hertz_case"]
 
 COBALT = {"model": "linear-elastic", "E": 2110.0, "nu": 0.3, "density": 8900.0, "damping": 0.0}
 
@@ -82,3 +82,74 @@ def flamant(element, h, P=10.0, tol=1e-9, bounds=(-1.0, -1.5, 1.0, -0.5)):
     err = stress_error(comp, st, 0, lambda x, y: flamant_stress(x, y, P))
     return {"element": element, "h": h, "dofs": 2 * comp.n_nodes, "error": err,
             "steps": steps, "wall_s": time.perf_counter() - t0}
+
+
+def hertz_case(element, h, E=2110.0, nu=0.3, R=10.0, P=100.0, duration=0.25, sides=1000):
+    """Case dict: a rigid 1000-sided cylinder pressed by ``P`` (N/m) on a 20 x 10 µm block.
+
+    The block (bottom fixed, graded from ``h`` at its top) and the cylinder (frictionless
+    Mohr-Coulomb contact, k_n = 1e6 MPa/µm) are damped to rest (mass-proportional rates
+    30/µs and 100/µs).
+    """
+    return {
+        "run": {"duration": duration, "dt": "auto", "dt_safety": 0.5,
+                "output_interval": duration},
+        "materials": {
+            "co": {"model": "linear-elastic", "E": E, "nu": nu, "density": 8900.0,
+                   "damping": 30.0},
+            "steel": {"model": "rigid", "density": 890.0, "damping": 100.0}},
+        "bodies": [
+            {"name": "block", "group": "base", "model": "fem", "material": "co",
+             "rectangle": [-10.0, -10.0, 10.0, 0.0], "node_spacing": h, "element": element,
+             "options": {"grade_edge": "top", "grade_ratio": 1.25, "max_spacing": 1.5}},
+            {"name": "cyl", "group": "tool", "model": "rigid", "material": "steel",
+             "disc": {"center": [0.0, R + 1e-4], "radius": R, "sides": sides},
+             "node_spacing": 0.05}],
+        "loads": [{"body": "block", "edge": "bottom", "fix": ["x", "y"]},
+                  {"body": "cyl", "force": [0.0, -P]}],
+        "contacts": [{"between": ["tool", "base"], "law": "mohr-coulomb", "k_n": 1e6,
+                      "mu": 0.0, "damping": 0.5}],
+    }
+
+
+def hertz(element, h, E=2110.0, nu=0.3, R=10.0, P=100.0, duration=0.25):
+    """Run :func:`hertz_case` through ``hybrid.build_scene`` and measure the contact.
+
+    The contact forces on the block's top nodes are the total nodal forces minus the
+    block's own (internal, damping); the half-width is ``a = 2 sqrt(sum F x^2 / sum F)``
+    (the second moment of the Hertz pressure is a^2 / 4), the peak pressure is the largest
+    nodal force over its tributary length.
+
+    Returns
+    -------
+    dict with ``element, h, dofs, a_ratio`` (a / a_Hertz), ``p_ratio`` (p_max / p_0),
+    ``force_ratio`` (sum F / P), ``error`` (max of |a_ratio - 1|, |p_ratio - 1|), ``wall_s``.
+    """
+    import hybrid
+
+    t0 = time.perf_counter()
+    scene = hybrid.build_scene(hertz_case(element, h, E, nu, R, P, duration))
+    comp = next(c for c in scene.model.components if c.kind == "fem")
+    st = scene.state.comp[scene.model.components.index(comp)]
+    while scene.state.t < duration:
+        scene.step()
+    total = st["node_f"].copy()
+    saved = {k: v.copy() for k, v in st.items()}
+    comp.compute_forces(st, scene.state.t)
+    f_contact = total - st["node_f"]
+    for k, v in saved.items():
+        st[k][...] = v
+    bn = comp.boundary_node
+    top = np.isclose(comp.node_X[bn, 1], 0.0)
+    F = -f_contact[bn[top], 1]
+    x = comp.node_X[bn[top], 0]
+    Es = E / (1 - nu * nu)
+    a_h = np.sqrt(4 * P * R / (np.pi * Es))
+    p0 = 2 * P / (np.pi * a_h)
+    a = 2 * np.sqrt(np.sum(F * x * x) / np.sum(F))
+    p = np.max(F / comp.boundary_length[top])
+    res = {"element": element, "h": h, "dofs": 2 * comp.n_nodes, "a_ratio": a / a_h,
+           "p_ratio": p / p0, "force_ratio": F.sum() / P}
+    res["error"] = max(abs(res["a_ratio"] - 1), abs(res["p_ratio"] - 1))
+    res["wall_s"] = time.perf_counter() - t0
+    return res
