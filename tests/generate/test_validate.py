@@ -27,7 +27,7 @@ def test_validate_matrix_defaults():
 def test_validate_debris_defaults():
     t = validate_generator(debris(), WHERE)
     assert t["model"] == "rigid" and t["orientation"] == "random"
-    assert (t["D2"], t["D3"], t["D8"], t["a"], t["b"]) == (0.15, 0.07, 0.025, -2.0, -2.0)
+    assert (t["D2"], t["D3"], t["D8"], t["a"], t["b"]) == (0.15, 0.08, 0.04, -2.0, -2.0)
     assert t["vertices"] == "auto" and t["solid_fraction"] == 0.45
 
 
