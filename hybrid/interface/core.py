@@ -116,6 +116,7 @@ class Interface:
             "energy": np.zeros(3),  # stored, friction, damping
             "diss": np.zeros(2),    # accumulated friction, damping dissipation
             "n_rebuilds": np.zeros(1, np.int64),
+            "pt_active": np.ones(n, bool),
         }
         self.gather_kinematics(st, comp_states)
         self._finish_setup(st)
@@ -168,6 +169,11 @@ class Interface:
         bg = st["bond_group"]
         ok = bg >= 0
         st["grp_skip"][bg[ok]] = st["bond_hist"][ok, HIST_BROKEN] == 0.0
+
+    def deactivate_bodies(self, st, bodies):
+        """Take bodies (global indices) out of the contact detection, from now on."""
+        st["pt_active"][np.isin(self.pt_body, bodies)] = False
+        self.rebuild(st)
 
     def bond_counts(self, st):
         """Per body: number of bonds and of broken bonds (a bond counts for both its bodies)."""
@@ -244,7 +250,7 @@ class Interface:
         d[:, 0] = min_image_np(d[:, 0], self.period)
         lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
         cell = (self.skin + 0.5 * lmax) * 1.000001
-        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, self.body_rank,
+        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"], self.body_rank,
                                              self.pair_law, self.period, self.skin, cell,
                                              self.max_cells, cnt)
         ng = np.zeros(1, np.int64)

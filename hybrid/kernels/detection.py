@@ -53,7 +53,7 @@ def _point_segment(px, py, ax, ay, bx, by, period):
 
 
 @njit(cache=True)
-def build_candidates(x, seg, pt_body, pt_group, body_rank, pair_law, period, skin, cell,
+def build_candidates(x, seg, pt_body, pt_group, pt_active, body_rank, pair_law, period, skin, cell,
                      max_cells, out_count):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
 
@@ -65,6 +65,7 @@ def build_candidates(x, seg, pt_body, pt_group, body_rank, pair_law, period, ski
     x : (n, 2) float, µm
     seg : (s, 2) int64
     pt_body, pt_group : (n,) int64
+    pt_active : (n,) bool, inactive points (ejected bodies) take no part
     body_rank : (n_bodies,) int64
     pair_law : (g, g) int64, law index or -1
     period : float, µm (0: not periodic)
@@ -143,6 +144,10 @@ def build_candidates(x, seg, pt_body, pt_group, body_rank, pair_law, period, ski
             cand_pt = np.empty(per_pt[n], np.int64)
             cand_seg = np.empty(per_pt[n], np.int64)
         for i in range(n):
+            if not pt_active[i]:
+                if pas == 0:
+                    per_pt[i + 1] = 0
+                continue
             bi = pt_body[i]
             gi = pt_group[i]
             px = x[i, 0]
@@ -171,6 +176,8 @@ def build_candidates(x, seg, pt_body, pt_group, body_rank, pair_law, period, ski
                     for q in range(count[c], count[c + 1]):
                         s = order[q]
                         a = seg[s, 0]
+                        if not pt_active[a]:
+                            continue
                         bj = pt_body[a]
                         if bj == bi or body_rank[bi] > body_rank[bj]:
                             continue

@@ -186,6 +186,7 @@ class RigidComponent(Component):
             "reaction": np.zeros((nb, 3)),
             "target": np.zeros((nb, 3)),
             "work": np.zeros(2),
+            "imposed": self.imposed.copy(),  # grows when a body is ejected (frozen)
         }
 
     def _targets(self, st, t):
@@ -204,7 +205,7 @@ class RigidComponent(Component):
 
     def kick(self, st, h, t):
         tgt = self._targets(st, t)
-        rigid_kick(h, self.mass, self.imposed, tgt, st["f_if"], st["f_ext"], st["f_damp"],
+        rigid_kick(h, self.mass, st["imposed"], tgt, st["f_if"], st["f_ext"], st["f_damp"],
                    st["u"], st["reaction"], st["work"])
 
     def drift(self, st, h, t):
@@ -280,6 +281,15 @@ class RigidComponent(Component):
 
     def energies(self, st):
         return float(0.5 * np.sum(self.mass * st["u"] ** 2)), 0.0
+
+    def deactivate(self, st, global_bodies):
+        """Freeze ejected bodies; returns the kinetic energy they carry away (µJ/m)."""
+        k = self._lookup(np.asarray(global_bodies, np.int64))
+        k = k[k >= 0]
+        e = float(0.5 * np.sum(self.mass[k] * st["u"][k] ** 2))
+        st["u"][k] = 0.0
+        st["imposed"][k] = True
+        return e
 
     def load_reactions(self, st):
         out = np.zeros((len(self.loads), 2))

@@ -1,0 +1,47 @@
+"""The wear probe: damage and wear levels, roughness moments, ejection, /wear datasets."""
+
+import h5py
+import numpy as np
+import pytest
+
+import hybrid
+
+
+def _row_of_grains(pull=20000.0, eject=1.15):
+    L = 8.0
+    bodies = [{"name": "base", "group": "base", "model": "rigid", "material": "co",
+               "rectangle": [0, 0, L, 2], "node_spacing": 0.25, "fixed": True}]
+    for k in range(4):
+        bodies.append({"name": f"g{k}", "group": "grains", "model": "rigid", "material": "co",
+                       "rectangle": [2 * k, -2, 2 * k + 2, 0], "node_spacing": 0.25})
+    czm = {"law": "czm", "k0": 1e6, "p_lim": 800.0, "delta_res": 0.002}
+    return {"run": {"duration": 0.02, "dt_safety": 0.3, "periodic_x": L, "output_interval": 0.001},
+            "materials": {"co": {"model": "rigid", "density": 8900.0}},
+            "bodies": bodies,
+            "loads": [{"body": "g1", "force": [0.0, -pull]}],
+            "contacts": [dict(czm, between=["grains", "grains"]), dict(czm, between=["grains", "base"])],
+            "wear": {"group": "grains", "eject_distance": eject}}
+
+
+def test_wear_pulled_grain_is_ejected_and_counted(tmp_path):
+    out = tmp_path / "w.h5"
+    res = hybrid.run(_row_of_grains(), out=out)
+    with h5py.File(out) as f:
+        h_w, h_d, ej = f["wear/h_w"][:], f["wear/h_d"][:], f["wear/ejected"][:]
+        removed = f["energy/removed"][:]
+        Ra = f["wear/Ra"][:]
+    assert h_w[0] == 0.0 and h_d[0] == 0.0 and Ra[0] == 0.0  # flat initial surface
+    assert ej[-1] == 1
+    # one grain of four (2 um high) gone: the surface rises by 2 um over a quarter of the period
+    assert h_w[-1] == pytest.approx(0.5, abs=0.01)
+    assert h_d[-1] == pytest.approx(0.5, abs=0.01)
+    assert np.all(h_d >= h_w - 1e-12)
+    assert removed[-1] > 0
+    assert Ra[-1] == pytest.approx(0.75, abs=0.01)  # two-level profile: Ra = 2 p (1 - p) h
+
+
+def test_wear_no_ejection_below_strength(tmp_path):
+    res = hybrid.run(_row_of_grains(pull=100.0), out=tmp_path / "w.h5")
+    with h5py.File(tmp_path / "w.h5") as f:
+        assert f["wear/ejected"][-1] == 0
+        assert abs(f["wear/h_w"][-1]) < 1e-3
