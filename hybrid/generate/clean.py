@@ -108,7 +108,7 @@ class _Graph:
             n = len(rows)
             for k in range(n):
                 (x, sx), (y, sy) = rows[k], rows[(k + 1) % n]
-                if {x, y} == {u, v} and (x, y) != (u, u):
+                if {x, y} == {u, v}:
                     off = sx - (su if x == u else sv)
                     if (x == u and sy - off == sv) or (x == v and sy - off == su):
                         rows.insert(k + 1, (w, su + off))
@@ -145,13 +145,12 @@ class _Graph:
                 l2 = np.linalg.norm(p[(k + 1) % n] - p[k])
                 s = max(min_edge, min_edge / (2.0 * math.sin(max(theta, 1e-6) / 2.0)))
                 s = min(s, 0.5 * l1, 0.5 * l2)
-                w1 = self.split_edge(v, sv, u1, s1, s / l1)
-                w2 = self.split_edge(v, sv, u2, s2, s / l2)
+                self.split_edge(v, sv, u1, s1, s / l1)
+                self.split_edge(v, sv, u2, s2, s / l2)
                 rows = self.cells[c]
                 self.cells[c] = [r for r in rows if r[0] != v]
                 self.inc[v].discard(c)
                 n_cut += 1
-                del w1, w2
         return n_cut
 
 

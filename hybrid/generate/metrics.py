@@ -11,12 +11,12 @@ from scipy.spatial import cKDTree
 from hybrid.generate.clean import polygon_area
 
 
+__all__ = ["equivalent_diameters", "boundary_within", "bonded_fraction", "overlapping_pairs", "fourier_descriptors"]
+
+
 def _cross(a, b):
     """z-component of the cross product of 2-vectors (last axis), broadcasting."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-__all__ = ["equivalent_diameters", "boundary_within", "bonded_fraction", "overlapping_pairs", "fourier_descriptors"]
 
 
 def equivalent_diameters(polygons):

@@ -11,13 +11,12 @@ side of the periodic seam are one vertex of the tessellation, exactly ``L`` apar
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
+__all__ = ["Box", "augment", "cell_areas", "relax_to_areas", "histogram_error", "tessellate"]
+
 
 def _cross(a, b):
     """z-component of the cross product of 2-vectors (last axis), broadcasting."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-__all__ = ["Box", "augment", "cell_areas", "relax_to_areas", "histogram_error", "tessellate"]
 
 
 class Box:
