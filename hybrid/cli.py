@@ -87,6 +87,10 @@ def main(argv=None):
     except OSError as e:
         print(f"hybrid: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("hybrid: interrupted; the result file keeps every frame written so far "
+              "(/stats completed = false)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

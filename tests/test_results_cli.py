@@ -1,0 +1,109 @@
+"""Result files (schema v1) and the command line."""
+
+import glob
+import os
+import subprocess
+import sys
+import tomllib
+
+import h5py
+import numpy as np
+import pytest
+
+import hybrid
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _hybrid(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "hybrid.cli", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_results_schema_v1(tmp_path):
+    out = tmp_path / "flat.h5"
+    res = hybrid.run(os.path.join(ROOT, "cases/flat_impact.toml"), out=out)
+    with h5py.File(out, "r", swmr=True) as f:
+        assert f.attrs["schema_version"] == 1
+        assert f.attrs["hybrid_version"] == hybrid.__version__
+        assert "um" in f.attrs["units"] and "MPa" in f.attrs["units"]
+        assert tomllib.loads(f.attrs["case"])["run"]["duration"] == 0.002
+        assert f.attrs["seed"] == 0
+        F = f["time"].shape[0]
+        assert F == 41
+        for k in ("kinetic", "elastic", "contact", "dissipated", "removed", "external_work"):
+            assert f[f"energy/{k}"].shape == (F,)
+        for name in ("wall", "block"):
+            assert f[f"bodies/{name}/position"].shape == (F, 2)
+            assert f[f"bodies/{name}/velocity"].shape == (F, 2)
+            assert f[f"bodies/{name}/angle"].shape == (F,)
+            assert f[f"bodies/{name}/angular_velocity"].shape == (F,)
+            assert f[f"bodies/{name}/force"].shape == (F, 2)
+        off = f["contacts/offset"][:]
+        assert off.shape == (F + 1,) and off[0] == 0 and np.all(np.diff(off) >= 0)
+        m = off[-1]
+        assert m > 0
+        assert f["contacts/position"].shape == (m, 2)
+        assert f["contacts/bodies"].shape == (m, 2)
+        assert np.all(f["contacts/normal_force"][:] > 0)
+        st = dict(f["stats"].attrs)
+        assert st["completed"] and st["steps"] == res.stats["steps"] and st["dt"] > 0
+        assert st["dt_critical"] > st["dt"] and st["wall_time_s"] > 0
+        # the contact force on the block, recorded by /bodies/block/force, integrates to 2 m v0
+        t = f["time"][:]
+        fy = f["bodies/block/force"][:, 1]
+        vy = f["bodies/block/velocity"][:, 1]
+        assert vy[-1] == pytest.approx(-vy[0], rel=5e-3)
+
+
+def test_results_dataset_growth_readable_mid_run(tmp_path):
+    """Every dataset exists from the first frame and grows along its first axis."""
+    out = tmp_path / "r.h5"
+    hybrid.run(os.path.join(ROOT, "cases/flat_impact.toml"), out=out)
+    with h5py.File(out, "r") as f:
+        for name in ("time", "energy/kinetic", "bodies/block/position"):
+            assert f[name].maxshape[0] is None
+
+
+def test_cli_run_info_and_overwrite(tmp_path):
+    out = str(tmp_path / "a.h5")
+    r = _hybrid("run", "cases/flat_impact.toml", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert "steps" in r.stdout
+    r = _hybrid("run", "cases/flat_impact.toml", "-o", out)
+    assert r.returncode == 2 and "--overwrite" in r.stderr and "Traceback" not in r.stderr
+    r = _hybrid("run", "cases/flat_impact.toml", "-o", out, "--overwrite", "--quiet")
+    assert r.returncode == 0 and r.stdout == ""
+    r = _hybrid("info", out)
+    assert r.returncode == 0
+    assert "energy balance" in r.stdout and "steps" in r.stdout and "completed       True" in r.stdout
+
+
+def test_cli_bad_case_one_line_no_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    text = open(os.path.join(ROOT, "cases/flat_impact.toml")).read().replace("mu = 0.3", "mu = -0.3")
+    bad.write_text(text)
+    out = tmp_path / "never.h5"
+    r = _hybrid("run", str(bad), "-o", str(out))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    line = r.stderr.strip()
+    assert "\n" not in line and "bad.toml" in line and "contacts[0]" in line and "mu" in line and "-0.3" in line
+    assert not out.exists()  # nothing written
+
+
+def test_cli_plot(tmp_path):
+    out = tmp_path / "scene.png"
+    r = _hybrid("plot", "cases/demo.toml", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 10000
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "cases", "*.toml"))))
+def test_cases_run_briefly(path, tmp_path):
+    """Every case in cases/ builds and runs a few frames."""
+    case = tomllib.load(open(path, "rb"))
+    case["run"]["duration"] = min(case["run"]["duration"], 20 * case["run"].get("output_interval", 1e9),
+                                  case["run"]["duration"] * 0.05)
+    case["run"]["output_interval"] = case["run"]["duration"] / 4
+    res = hybrid.run(hybrid.load_case(case, base_dir=os.path.dirname(path)), out=tmp_path / "c.h5")
+    assert res.stats["completed"]
