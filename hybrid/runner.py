@@ -99,9 +99,12 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None):
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:
+        import shutil
+
         from tqdm import tqdm
 
-        bar = tqdm(total=duration, unit="us", unit_scale=False, dynamic_ncols=True,
+        cols = shutil.get_terminal_size((100, 20)).columns
+        bar = tqdm(total=duration, unit="us", unit_scale=False, ncols=cols if cols >= 40 else 100,
                    bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} us [{elapsed}<{remaining}{postfix}]")
     wear = None
     if case.wear is not None:
