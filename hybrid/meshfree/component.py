@@ -170,6 +170,11 @@ class MeshfreeComponent(Component):
         self.b_ptr = np.concatenate([[0], np.cumsum(np.concatenate([np.diff(p["b_ptr"]) for p in parts]) if parts else [])]).astype(np.int64)
         self.b_nbr = np.concatenate([p["b_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
         self.b_phi = cat("b_phi")
+        # output tables (not used by the step): phi at the nodes and at the Gauss points
+        self.n_ptr = np.concatenate([[0], np.cumsum(np.concatenate([np.diff(p["n_ptr"]) for p in parts]) if parts else [])]).astype(np.int64)
+        self.n_nbr = np.concatenate([p["n_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
+        self.n_phi = cat("n_phi")
+        self.gp_phi = cat("gp_phi")
         self.b_owner = np.repeat(np.arange(self._n_bnd), np.diff(self.b_ptr))
         self.boundary_body_local = np.repeat(np.arange(len(parts)), n_b)
         self.boundary_body = self.body_index[self.boundary_body_local] if len(parts) else np.zeros(0, np.int64)
@@ -349,6 +354,18 @@ class MeshfreeComponent(Component):
         from hybrid.meshfree.stress import gauss_stress
 
         return gauss_stress(self, st)
+
+    def node_reference(self):
+        """Reference positions of the field nodes per group, {group: (N, 2) µm}."""
+        from hybrid.meshfree.output import node_reference
+
+        return node_reference(self)
+
+    def node_output(self, st, fields):
+        """Per-node output fields per group, {group: {field: array}} (`hybrid.meshfree.output`)."""
+        from hybrid.meshfree.output import node_output
+
+        return node_output(self, st, fields)
 
     def set_parallel(self, on=True):
         """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""

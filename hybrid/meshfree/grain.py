@@ -15,6 +15,15 @@ from hybrid.meshfree.shape import consistent_correction, mls_tables, support_rad
 __all__ = ["grain_tables"]
 
 
+def _rows(ptr, nbr, phi, rows):
+    """The CSR rows ``rows`` of (ptr, nbr, phi) as a new CSR table."""
+    cnt = ptr[rows + 1] - ptr[rows]
+    new_ptr = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(cnt, out=new_ptr[1:])
+    idx = np.repeat(ptr[rows] - new_ptr[:-1], cnt) + np.arange(new_ptr[-1])
+    return new_ptr, np.ascontiguousarray(nbr[idx]), np.ascontiguousarray(phi[idx])
+
+
 def grain_tables(shape, spacing, options, period=None):
     """Everything a grain needs, in its own local node numbering.
 
@@ -36,7 +45,9 @@ def grain_tables(shape, spacing, options, period=None):
         (nnz, 2) 1/µm; ``gp_x`` (n_g, 2) µm; ``b_x`` (n_b, 2) µm; ``b_ptr``; ``b_nbr``;
         ``b_phi``; ``segments`` (n_s, 2); ``b_length`` (n_b,) tributary length µm;
         ``vc_before``, ``vc_after`` (µm) the integration-consistency error without / with
-        the correction; ``radius`` (n,) µm.
+        the correction; ``radius`` (n,) µm; ``gp_phi`` (nnz,) phi at the Gauss points
+        (output projection); ``n_ptr, n_nbr, n_phi`` phi of every node at every node's
+        reference position (output: MLS does not interpolate).
     """
     verts = shape_polygon(shape)
     cn, bpoint, segments = boundary_chains(verts, spacing, period)
@@ -55,10 +66,12 @@ def grain_tables(shape, spacing, options, period=None):
     radius = support_radii(nodes, options["support_nodes"], period)
     try:
         gp_ptr, gp_nbr, gp_dx, gp_phi, gp_dphi = mls_tables(gp_x, nodes, radius, period)
-        b_ptr, b_nbr, _, b_phi, _ = mls_tables(b_x, nodes, radius, period)
+        n_ptr, n_nbr, _, n_phi, _ = mls_tables(nodes, nodes, radius, period)
     except ValueError as exc:
         raise ValueError(f"{exc} (node_spacing {spacing}, {len(nodes)} nodes)") from None
 
+    # boundary points are contour nodes: their rows of the node table
+    b_ptr, b_nbr, b_phi = _rows(n_ptr, n_nbr, n_phi, bpoint)
     area = np.bincount(gp_nbr, weights=gp_phi * np.repeat(gp_w, np.diff(gp_ptr)), minlength=len(nodes))
 
     # boundary integrals int phi_I n ds for the consistency condition
@@ -87,6 +100,10 @@ def grain_tables(shape, spacing, options, period=None):
         "gp_ptr": gp_ptr,
         "gp_nbr": gp_nbr,
         "gp_dphi": gp_dphi,
+        "gp_phi": gp_phi,
+        "n_ptr": n_ptr,
+        "n_nbr": n_nbr,
+        "n_phi": n_phi,
         "b_x": b_x,
         "b_ptr": b_ptr,
         "b_nbr": b_nbr,

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-__all__ = ["gauss_stress", "deformation_gradient"]
+__all__ = ["gauss_stress", "gauss_stress_zz", "deformation_gradient"]
 
 
 def deformation_gradient(comp, u):
@@ -19,6 +19,15 @@ def deformation_gradient(comp, u):
 
 def gauss_stress(comp, st):
     """Cauchy stress (n_g, 3) MPa (xx, yy, xy) and reference Gauss-point positions (n_g, 2) µm."""
+    return gauss_stress_zz(comp, st)[0][:, :3], comp.gp_x
+
+
+def gauss_stress_zz(comp, st):
+    """Cauchy stress (n_g, 4) MPa (xx, yy, xy, zz; plane strain) and Gauss-point positions (n_g, 2) µm.
+
+    Out of plane (stretch 1): neo-Hookean sigma_zz = lam ln J / J, linear elastic
+    sigma_zz = lam tr(eps).
+    """
     u = st["node_u"]
     F = deformation_gradient(comp, u)
     body = np.repeat(np.arange(len(comp.body_index)), np.diff(comp.body_gp))
@@ -31,4 +40,6 @@ def gauss_stress(comp, st):
     eps = 0.5 * (F + np.transpose(F, (0, 2, 1))) - eye
     le = lam[:, None, None] * np.trace(eps, axis1=1, axis2=2)[:, None, None] * eye + 2 * mu[:, None, None] * eps
     s = np.where((model == 0)[:, None, None], nh, le)
-    return np.column_stack([s[:, 0, 0], s[:, 1, 1], s[:, 0, 1]]), comp.gp_x
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zz = np.where(model == 0, lam * np.log(J) / J, lam * np.trace(eps, axis1=1, axis2=2))
+    return np.column_stack([s[:, 0, 0], s[:, 1, 1], s[:, 0, 1], zz]), comp.gp_x

@@ -1,0 +1,92 @@
+"""Per-node output of meshfree grains for result files (``[output] fields``).
+
+MLS does not interpolate: the displacement and velocity written for a field node are those
+of the material point at its reference position, ``sum_j phi_j(X_I) u_j``, not the nodal
+parameter ``u_I``.  Stresses are computed at the Gauss points and carried to the nodes by
+the lumped (row-sum) L2 projection with the same MLS functions,
+``s_I = sum_g w_g phi_I(x_g) s_g / sum_g w_g phi_I(x_g)`` (the denominator is the node's
+lumped-mass area, positive for every node), component by component (xx, yy, xy, zz); the von
+Mises stress is evaluated from the projected components (plane strain: sigma_zz included).
+"""
+
+import numpy as np
+
+__all__ = ["node_reference", "node_output", "project_to_nodes", "FIELDS"]
+
+#: fields a meshfree component writes (``active`` always)
+FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
+
+
+def _group_nodes(comp):
+    """{group: node indices} in body order (a body without a group is its own group)."""
+    out = {}
+    for k, name in enumerate(comp.body_names):
+        g = comp.body_group[k] or name
+        out.setdefault(g, []).append(np.arange(comp.body_node[k], comp.body_node[k + 1]))
+    return {g: np.concatenate(v) for g, v in out.items()}
+
+
+def node_reference(comp):
+    """{group: (N, 2) float} reference positions of the field nodes, µm."""
+    return {g: comp.node_X[i].copy() for g, i in _group_nodes(comp).items()}
+
+
+def _interp(comp, a):
+    """sum_j phi_j(X_I) a_j for every node I: (n, 2)."""
+    own = np.repeat(np.arange(comp.n_nodes), np.diff(comp.n_ptr))
+    out = np.zeros((comp.n_nodes, a.shape[1]))
+    np.add.at(out, own, comp.n_phi[:, None] * a[comp.n_nbr])
+    return out
+
+
+def project_to_nodes(comp, values):
+    """Lumped L2 projection of Gauss-point values (n_g, k) to the field nodes (n, k)."""
+    own = np.repeat(np.arange(len(comp.gp_w)), np.diff(comp.gp_ptr))
+    wphi = comp.gp_phi * comp.gp_w[own]
+    nbr = comp.gp_nbr.astype(np.int64)
+    num = np.zeros((comp.n_nodes, values.shape[1]))
+    np.add.at(num, nbr, wphi[:, None] * values[own])
+    return num / comp.node_area[:, None]
+
+
+def node_output(comp, st, fields):
+    """{group: {field: array}} of the requested fields plus ``active``.
+
+    Parameters
+    ----------
+    comp : MeshfreeComponent
+    st : dict
+        Component state.
+    fields : sequence of str
+        Among "displacement" (N, 2) µm, "velocity" (N, 2) m/s, "von_mises" (N,) MPa,
+        "shear_stress" (N,) MPa (Cauchy sigma_xy), "damage" (N,).
+
+    Notes
+    -----
+    ``damage`` is zeros here: the grains themselves carry no damage variable; the damage of
+    the cohesive bonds lives in the interface, which fills this field from its bonds
+    (``Interface.point_damage``). ``active`` is all True (no ejection yet).
+    """
+    fields = list(fields)
+    full = {}
+    if "displacement" in fields:
+        full["displacement"] = _interp(comp, st["node_u"])
+    if "velocity" in fields:
+        full["velocity"] = _interp(comp, st["node_v"])
+    if "von_mises" in fields or "shear_stress" in fields:
+        from hybrid.meshfree.stress import gauss_stress_zz
+
+        s = project_to_nodes(comp, gauss_stress_zz(comp, st)[0])
+        xx, yy, xy, zz = s.T
+        if "von_mises" in fields:
+            full["von_mises"] = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3.0 * xy**2)
+        if "shear_stress" in fields:
+            full["shear_stress"] = xy.copy()
+    if "damage" in fields:
+        full["damage"] = np.zeros(comp.n_nodes)  # the lead fills it from the interface's bonds
+    out = {}
+    for g, idx in _group_nodes(comp).items():
+        d = {key: np.ascontiguousarray(a[idx]) for key, a in full.items()}
+        d["active"] = np.ones(len(idx), dtype=bool)
+        out[g] = d
+    return out
