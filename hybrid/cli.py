@@ -14,8 +14,12 @@ def _cmd_run(args):
     from .runner import run
 
     res = run(args.case, out=args.output, overwrite=args.overwrite,
-              progress=False if args.quiet else None)
+              progress=False if args.quiet else None, profile=args.profile)
     s = res.stats
+    if res.profile:
+        print(f"{'phase':<32}{'total (s)':>10}{'share':>8}{'per step (us)':>15}")
+        for key, tot, share, per in res.profile:
+            print(f"{key:<32}{tot:>10.3f}{100 * share:>7.1f}%{1e6 * per:>15.2f}")
     if not args.quiet:
         print(f"{args.output}: {s['steps']} steps, dt {s['dt']:.4g} us (critical {s['dt_critical']:.4g} us), "
               f"{s['wall_time_s']:.2f} s wall")
@@ -61,6 +65,7 @@ def main(argv=None):
     r.add_argument("-o", "--output", required=True, help="result file (.h5)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing result file")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("--profile", action="store_true", help="print the wall time of every component and phase of the step")
     r.set_defaults(func=_cmd_run)
     i = sub.add_parser("info", help="summarise a result file: frames, steps, dt, energy balance")
     i.add_argument("result")

@@ -12,9 +12,39 @@ follows the contacts instead of assuming the worst case at set-up, which keeps i
 a single closed contact and safe in a dense packing.
 """
 
+import time
+
 import numpy as np
 
-__all__ = ["initialise", "step", "critical_dt", "energies"]
+__all__ = ["initialise", "step", "critical_dt", "energies", "Profile"]
+
+
+class Profile:
+    """Wall time per component and phase of the step (``hybrid run --profile``).
+
+    ``model.extras["profile"] = Profile()`` switches it on; ``report()`` returns the rows.
+    """
+
+    def __init__(self):
+        self.t = {}
+        self.n = 0
+
+    def add(self, key, dt):
+        self.t[key] = self.t.get(key, 0.0) + dt
+
+    def report(self):
+        total = sum(self.t.values()) or 1.0
+        rows = sorted(self.t.items(), key=lambda kv: -kv[1])
+        return [(k, v, v / total, v / max(self.n, 1)) for k, v in rows]
+
+
+def _timed(prof, key, fn, *args):
+    if prof is None:
+        return fn(*args)
+    t0 = time.perf_counter()
+    out = fn(*args)
+    prof.add(key, time.perf_counter() - t0)
+    return out
 
 
 def critical_dt(model, state):
@@ -62,17 +92,18 @@ def _choose_dt(model, state):
 
 def _forces(model, state, dt):
     t = state.t
+    prof = model.extras.get("profile")
     for c, cs in zip(model.components, state.comp):
-        c.compute_forces(cs, t)
+        _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
     iface = model.interface
-    if iface.active:
-        iface.gather_kinematics(state.iface, state.comp)
+    if iface.active or iface.has_bonds:
+        _timed(prof, "interface: gather", iface.gather_kinematics, state.iface, state.comp)
         rebuilt = False
-        if iface.needs_rebuild(state.iface):
-            iface.rebuild(state.iface)
+        if _timed(prof, "interface: rebuild check", iface.needs_rebuild, state.iface):
+            _timed(prof, "interface: rebuild", iface.rebuild, state.iface)
             rebuilt = True
-        iface.compute(state.iface, dt)
-        iface.scatter_forces(state.iface, state.comp)
+        _timed(prof, "interface: laws", iface.compute, state.iface, dt)
+        _timed(prof, "interface: scatter", iface.scatter_forces, state.iface, state.comp)
         return rebuilt
     return False
 
@@ -89,17 +120,20 @@ def step(model, state, dt=None):
     """Advance one step of ``dt`` (µs; default the scene's current step)."""
     h = state.dt if dt is None else dt
     comps = model.components
+    prof = model.extras.get("profile")
     for c, cs in zip(comps, state.comp):
-        c.kick(cs, 0.5 * h, state.t + 0.5 * h)
+        _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t + 0.5 * h)
     for c, cs in zip(comps, state.comp):
-        c.drift(cs, h, state.t)
+        _timed(prof, f"{c.kind}: drift", c.drift, cs, h, state.t)
     state.t += h
     rebuilt = _forces(model, state, h)
     for c, cs in zip(comps, state.comp):
-        c.kick(cs, 0.5 * h, state.t)
+        _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t)
     state.step += 1
+    if prof is not None:
+        prof.n += 1
     if rebuilt and model.dt_mode == "auto":
-        _choose_dt(model, state)
+        _timed(prof, "time step estimate", _choose_dt, model, state)
     elif rebuilt:
         state.dt_critical = critical_dt(model, state)
         state.dt_min = min(state.dt_min, state.dt_critical)

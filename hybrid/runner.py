@@ -56,7 +56,7 @@ def _finite(state):
     return True
 
 
-def run(case, out=None, *, overwrite=False, progress=None, version=None):
+def run(case, out=None, *, overwrite=False, progress=None, version=None, profile=False):
     """Run a case to its end.
 
     Parameters
@@ -66,6 +66,8 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None):
         HDF5 result file; refused if it exists unless ``overwrite``.
     progress : bool, optional
         Show a progress bar (default: when stderr is a terminal).
+    profile : bool
+        Time every component and phase of the step; the table is ``result.profile``.
 
     Returns
     -------
@@ -85,6 +87,10 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None):
     wall0 = time.perf_counter()
     scene = build_scene(case)
     model, state = scene.model, scene.state
+    if profile:
+        from .integrate import Profile
+
+        model.extras["profile"] = Profile()
     duration = float(case.run["duration"])
     interval = float(case.run.get("output_interval", duration / 100))
     n_frames = int(math.floor(duration / interval + 1e-9)) + 1
@@ -164,4 +170,6 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None):
             writer.close(stats)
     if err is not None:
         raise err
-    return RunResult(scene, out, stats)
+    res = RunResult(scene, out, stats)
+    res.profile = model.extras["profile"].report() if profile else None
+    return res

@@ -71,10 +71,15 @@ def rigid_boundary_kinematics(q, u, pt_body, pt_r0, x, v):
     x, v : (np, 2) float, out, µm and m/s
     """
     n = pt_body.shape[0]
+    nb = q.shape[0]
+    cs = np.empty((nb, 2))
+    for b in range(nb):  # one rotation per body, not per point
+        cs[b, 0] = np.cos(q[b, 2])
+        cs[b, 1] = np.sin(q[b, 2])
     for i in range(n):
         b = pt_body[i]
-        c = np.cos(q[b, 2])
-        s = np.sin(q[b, 2])
+        c = cs[b, 0]
+        s = cs[b, 1]
         rx = c * pt_r0[i, 0] - s * pt_r0[i, 1]
         ry = s * pt_r0[i, 0] + c * pt_r0[i, 1]
         x[i, 0] = q[b, 0] + rx
@@ -94,14 +99,19 @@ def rigid_gather(q, pt_body, pt_r0, f, f_if):
     f_if : (nb, 3) float, accumulated (fx, fy, torque about the centre of mass)
     """
     n = pt_body.shape[0]
+    nb = q.shape[0]
+    cs = np.empty((nb, 2))
+    for b in range(nb):
+        cs[b, 0] = np.cos(q[b, 2])
+        cs[b, 1] = np.sin(q[b, 2])
     for i in range(n):
         fx = f[i, 0]
         fy = f[i, 1]
         if fx == 0.0 and fy == 0.0:
             continue
         b = pt_body[i]
-        c = np.cos(q[b, 2])
-        s = np.sin(q[b, 2])
+        c = cs[b, 0]
+        s = cs[b, 1]
         rx = c * pt_r0[i, 0] - s * pt_r0[i, 1]
         ry = s * pt_r0[i, 0] + c * pt_r0[i, 1]
         f_if[b, 0] += fx
