@@ -9,33 +9,17 @@ import numpy as np
 from numba import njit
 
 from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
-from .contact import tributary
+from .contact import segment_frame, tributary
 from .detection import min_image
 
 __all__ = ["bond_forces", "bond_openings"]
-
-
-@njit(cache=True, inline="always")
-def _bond_frame(x, seg, i, s, period):
-    a = seg[s, 0]
-    b = seg[s, 1]
-    dx = min_image(x[b, 0] - x[a, 0], period)
-    dy = x[b, 1] - x[a, 1]
-    ln = np.sqrt(dx * dx + dy * dy)
-    tx = dx / ln
-    ty = dy / ln
-    rx = min_image(x[i, 0] - x[a, 0], period)
-    ry = x[i, 1] - x[a, 1]
-    xi = (rx * tx + ry * ty) / ln
-    gap = rx * ty - ry * tx
-    return a, b, ln, tx, ty, xi, gap
 
 
 @njit(cache=True)
 def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
     """Gap (µm) and segment parameter of every bond's node, for setting up references."""
     for k in range(bond_pt.shape[0]):
-        a, b, ln, tx, ty, xi, gap = _bond_frame(x, seg, bond_pt[k], bond_seg[k], period)
+        a, b, ln, tx, ty, xi, gap = segment_frame(x, seg, bond_pt[k], bond_seg[k], period)
         gap_out[k] = gap
         xi_out[k] = xi
 
@@ -65,7 +49,7 @@ def bond_forces(x, seg, seg_of_a, seg_of_b, period, bond_pt, bond_seg, bond_law,
             bond_pt_[k] = 0.0
             continue
         i = bond_pt[k]
-        a, b, ln, tx, ty, xi, gap = _bond_frame(x, seg, i, bond_seg[k], period)
+        a, b, ln, tx, ty, xi, gap = segment_frame(x, seg, i, bond_seg[k], period)
         law = bond_law[k]
         open_n = gap - bond_gap0[k]
         open_t = (xi - bond_xi0[k]) * ln

@@ -14,7 +14,7 @@ from numba import njit
 
 from .detection import min_image
 
-__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups", "tributary", "CORNER_COS"]
+__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups", "segment_frame", "tributary", "CORNER_COS"]
 
 #: the contact face ends where the other boundary turns by more than 30 degrees
 CORNER_COS = np.cos(np.radians(30.0))
@@ -45,6 +45,29 @@ def candidate_groups(cand_pt, cand_seg, seg, pt_body, out_n):
     start[g] = m
     out_n[0] = g
     return start[: g + 1].copy(), gpt[:g].copy(), gbody[:g].copy()
+
+
+@njit(cache=True, inline="always")
+def segment_frame(x, seg, i, s, period):
+    """End points, length, unit tangent of segment s, and parameter and signed gap of point i.
+
+    Returns
+    -------
+    a, b : int64; ln : float, µm; tx, ty : float; xi : float; gap : float, µm (> 0 outside,
+    along the outward normal (ty, -tx))
+    """
+    a = seg[s, 0]
+    b = seg[s, 1]
+    dx = min_image(x[b, 0] - x[a, 0], period)
+    dy = x[b, 1] - x[a, 1]
+    ln = np.sqrt(dx * dx + dy * dy)
+    tx = dx / ln
+    ty = dy / ln
+    rx = min_image(x[i, 0] - x[a, 0], period)
+    ry = x[i, 1] - x[a, 1]
+    xi = (rx * tx + ry * ty) / ln
+    gap = rx * ty - ry * tx
+    return a, b, ln, tx, ty, xi, gap
 
 
 @njit(cache=True, inline="always")
@@ -136,13 +159,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, grp_start, grp_pt, cand_seg, peri
         if best < 0:
             g_gap[g] = np.inf
             continue
-        a = seg[best, 0]
-        b = seg[best, 1]
-        dx = min_image(x[b, 0] - x[a, 0], period)
-        dy = x[b, 1] - x[a, 1]
-        ln = np.sqrt(dx * dx + dy * dy)
-        tx = dx / ln
-        ty = dy / ln
+        a, b, ln, tx, ty, _, _ = segment_frame(x, seg, i, best, period)
         g_n[g, 0] = ty
         g_n[g, 1] = -tx
         g_xi[g] = bxi
