@@ -10,7 +10,6 @@ from numba import njit
 
 from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
 from .contact import segment_frame, tributary
-from .detection import min_image
 
 __all__ = ["bond_forces", "bond_openings"]
 
