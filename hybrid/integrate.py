@@ -170,6 +170,8 @@ def energies(model, state):
     out = {"kinetic": kin, "elastic": ela, "contact": contact, "dissipated": diss,
            "removed": removed, "external_work": ext, "total": total}
     e0 = state.ledger.get("energy0", total)
-    scale = max(abs(kin), abs(ela), abs(contact), abs(diss), abs(ext), abs(e0), 1e-300)
+    # energies below 1e-9 µJ/m are round-off for any scene of this code (a 1 µm grain
+    # at 1 mm/s carries 4e-6 µJ/m): a floor keeps a scene at rest from reporting noise / noise
+    scale = max(abs(kin), abs(ela), abs(contact), abs(diss), abs(ext), abs(e0), 1e-9)
     out["error"] = (total - e0) / scale
     return out
