@@ -245,3 +245,32 @@ def mls_vc_apply(ptr, nbr, dx, w, lam, dphi):
             for i in range(n):
                 pv = lam[nbr[a + i], d] - (q[i, 0] * c0 + q[i, 1] * c1 + q[i, 2] * c2)
                 dphi[a + i, d] += w[g] * pv
+
+
+@njit(cache=True)
+def mls_vc_assemble(ptr, nbr, dx, w, rows, cols, vals):
+    """COO entries of M = sum_g w_g^2 P_g (duplicates to be summed), n_g^2 per Gauss point.
+
+    Parameters
+    ----------
+    ptr, nbr, dx, w : as `mls_vc_matvec`
+    rows, cols : (sum_g n_g^2,) int64, out
+    vals : (sum_g n_g^2,) float, out
+    """
+    n_g = ptr.shape[0] - 1
+    q = np.empty((256, 3))
+    k = 0
+    for g in range(n_g):
+        a, b = ptr[g], ptr[g + 1]
+        n = b - a
+        _basis(dx, a, b, q)
+        ww = w[g] * w[g]
+        for i in range(n):
+            for j in range(n):
+                p = -(q[i, 0] * q[j, 0] + q[i, 1] * q[j, 1] + q[i, 2] * q[j, 2])
+                if i == j:
+                    p += 1.0
+                rows[k] = nbr[a + i]
+                cols[k] = nbr[a + j]
+                vals[k] = ww * p
+                k += 1

@@ -10,6 +10,7 @@ from scipy.spatial import cKDTree
 
 from hybrid.kernels.mls_shape import (
     mls_shape_functions,
+    mls_vc_assemble,
     mls_vc_apply,
     mls_vc_diagonal,
     mls_vc_matvec,
@@ -137,6 +138,54 @@ def consistent_correction(ptr, nbr, dx, w, dphi, b, n_nodes, tol=1e-13, max_iter
     r = b.copy()
     np.subtract.at(r, nbr, w[np.repeat(np.arange(len(w)), np.diff(ptr))][:, None] * dphi)
     before = float(np.abs(r).max(initial=0.0))
+    lam = _solve_direct(ptr, nbr, dx, w, r, n_nodes, tol)
+    if lam is None:
+        lam = _solve_cg(ptr, nbr, dx, w, r, n_nodes, tol, max_iter)
+    mls_vc_apply(ptr, nbr, dx, w, lam, dphi)
+    r2 = b.copy()
+    np.subtract.at(r2, nbr, w[np.repeat(np.arange(len(w)), np.diff(ptr))][:, None] * dphi)
+    return before, float(np.abs(r2).max(initial=0.0))
+
+
+def _solve_direct(ptr, nbr, dx, w, r, n_nodes, tol, refinements=30):
+    """M lam = r by a sparse LU of M + eps I and iterative refinement (None if it stalls).
+
+    M is singular (its null space, the linear fields, does not change the correction) and
+    r is orthogonal to that null space, so the refinement lam += (M + eps I)^-1 (r - M lam)
+    never excites it and converges on the rest at the rate eps / (mu_i + eps) per
+    eigenvalue mu_i; eps = 1e-12 of the largest diagonal entry.
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    cnt = np.diff(ptr)
+    m = int(np.sum(cnt * cnt))
+    rows = np.empty(m, dtype=np.int64)
+    cols = np.empty(m, dtype=np.int64)
+    vals = np.empty(m)
+    mls_vc_assemble(ptr, nbr, dx, w, rows, cols, vals)
+    M = sp.csc_matrix((vals, (rows, cols)), shape=(n_nodes, n_nodes))
+    del rows, cols, vals
+    eps = 1e-12 * float(M.diagonal().max(initial=0.0))
+    if not eps > 0:
+        return np.zeros((n_nodes, 2))
+    try:
+        lu = splu((M + eps * sp.identity(n_nodes, format="csc")).tocsc())
+    except RuntimeError:
+        return None
+    norm0 = np.sqrt(np.sum(r * r, axis=0)) + 1e-300
+    lam = np.zeros((n_nodes, 2))
+    res = r.copy()
+    for _ in range(refinements):
+        lam += lu.solve(res)
+        res = r - M @ lam
+        if np.all(np.sqrt(np.sum(res * res, axis=0)) <= tol * norm0):
+            return lam
+    return None
+
+
+def _solve_cg(ptr, nbr, dx, w, r, n_nodes, tol, max_iter):
+    """M lam = r by Jacobi-preconditioned conjugate gradients (matrix-free)."""
     diag = np.empty(n_nodes)
     mls_vc_diagonal(ptr, nbr, dx, w, diag)
     dinv = np.where(diag > 1e-300, 1.0 / np.where(diag > 1e-300, diag, 1.0), 0.0)[:, None]
@@ -160,7 +209,4 @@ def consistent_correction(ptr, nbr, dx, w, dphi, b, n_nodes, tol=1e-13, max_iter
         beta = np.where(rz > 0, rz_new / np.where(rz > 0, rz, 1.0), 0.0)
         p = z + beta * p
         rz = rz_new
-    mls_vc_apply(ptr, nbr, dx, w, lam, dphi)
-    r2 = b.copy()
-    np.subtract.at(r2, nbr, w[np.repeat(np.arange(len(w)), np.diff(ptr))][:, None] * dphi)
-    return before, float(np.abs(r2).max(initial=0.0))
+    return lam
