@@ -96,7 +96,7 @@ def _forces(model, state, dt):
     for c, cs in zip(model.components, state.comp):
         _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
     iface = model.interface
-    if iface.active or iface.has_bonds:
+    if iface.active:
         _timed(prof, "interface: gather", iface.gather_kinematics, state.iface, state.comp)
         rebuilt = False
         if _timed(prof, "interface: rebuild check", iface.needs_rebuild, state.iface):

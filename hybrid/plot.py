@@ -45,7 +45,7 @@ def plot_scene(scene, ax=None, title=None):
                 cols.append(colours(g % 10))
         ax.add_collection(PolyCollection(polys, facecolors=[(*c[:3], 0.55) for c in cols],
                                          edgecolors=[c for c in cols], linewidths=0.4))
-    x = state.iface.get("x")
+    x = iface.boundary_positions(state.comp)
     if x is not None and len(iface.seg):
         a, b = iface.seg[:, 0], iface.seg[:, 1]
         d = x[b] - x[a]

@@ -55,6 +55,11 @@ def profile_from_segments(a, b, period, step):
     return x, z
 
 
+def _points(model, state):
+    x = state.iface.get("x")
+    return x if x is not None else model.interface.boundary_positions(state.comp)
+
+
 class WearProbe:
     """Measures the ``/wear`` datasets of a run and ejects detached grains."""
 
@@ -79,7 +84,7 @@ class WearProbe:
         self.seg_grain = np.isin(seg_body, self.grains)
         self.seg_partner = np.isin(seg_body, self.partners)
         self.seg_body = seg_body
-        spacing = np.median(np.linalg.norm(np.diff(state.iface["x"][iface.seg], axis=1)[:, 0], axis=1)) \
+        spacing = np.median(np.linalg.norm(np.diff(_points(model, state)[iface.seg], axis=1)[:, 0], axis=1)) \
             if len(iface.seg) else 1.0
         self.step = 0.5 * spacing
         self.removed = np.zeros(len(bg), bool)
@@ -90,7 +95,7 @@ class WearProbe:
 
     def _centres(self, model, state):
         c = np.zeros((len(model.interface.body_group), 2))
-        x = state.iface["x"]
+        x = _points(model, state)
         b = model.interface.pt_body
         n = np.bincount(b, minlength=len(c)).astype(float)
         for d in range(2):
@@ -106,7 +111,7 @@ class WearProbe:
             n, br = iface.bond_counts(state.iface)
             damaged = (n > 0) & (br == n)
             keep &= ~damaged[self.seg_body]
-        x = state.iface["x"]
+        x = _points(model, state)
         a = x[iface.seg[keep, 0]]
         d = x[iface.seg[keep, 1]] - a
         d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)

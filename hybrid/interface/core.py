@@ -107,6 +107,11 @@ class Interface:
 
     # ------------------------------------------------------------------------------
     def init_state(self, comp_states):
+        """Interface arrays; a scene without contact laws allocates none."""
+        if not self.active:
+            self.skin = 0.0
+            self.body_rank = np.arange(len(self.body_group), dtype=np.int64)
+            return {"grp_pt": np.zeros(0, np.int64), "n_rebuilds": np.zeros(1, np.int64)}
         n = self.n_points
         st = {
             "x": np.zeros((n, 2)),
@@ -223,6 +228,15 @@ class Interface:
         self.max_cells = 4 * (n + len(self.seg)) + 64
 
     # ------------------------------------------------------------------------------
+    def boundary_positions(self, comp_states):
+        """(n_points, 2) positions of all boundary points (for figures, set-up checks)."""
+        x = np.zeros((self.n_points, 2))
+        v = np.zeros((self.n_points, 2))
+        for c, cs in zip(self.components, comp_states):
+            sl = slice(c.point_offset, c.point_offset + c.n_boundary)
+            c.boundary_kinematics(cs, x[sl], v[sl])
+        return x
+
     def gather_kinematics(self, st, comp_states):
         for c, cs in zip(self.components, comp_states):
             sl = slice(c.point_offset, c.point_offset + c.n_boundary)
