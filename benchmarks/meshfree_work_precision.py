@@ -1,12 +1,20 @@
-"""Error against run time of the meshfree grains: node_spacing sweep, free square vibration.
+"""Error against run time of the meshfree grains, and the first substrate-model comparison.
 
-For each node_spacing: the first angular frequency of a free 10 um cobalt square from the
-eigenproblem of the grain's own stiffness, against a fine scikit-fem P2 reference, and the
-wall time of one simulated period of explicit stepping (dt = 0.5 x critical). Writes a CSV
-and a log-log work-precision PNG. (The Hertz case joins once run through hybrid.run; see
-docs/physics/meshfree.md.)
+Vibration: for each node_spacing, the first angular frequency of a free 10 um cobalt
+square from the eigenproblem of the grain's own stiffness, against a fine scikit-fem P2
+reference, and the wall time of one simulated period of explicit stepping (dt = 0.5 x
+critical).
+
+Hertz 2D: a rigid 2000-sided cylinder (R = 10 um) pressed on a 16 x 8 um block to a Hertz
+half-width of 1 um, run to rest through the scene (`hybrid.meshfree.verify.hertz`); error =
+max(|a / a_H - 1|, |p_max / p_0 - 1|), work = wall time of set-up and run.  The FEM block's
+Hertz results (P1, P2, Q1) join the same table and plot when `hybrid.fem.verify.hertz`
+exists (its own case: 20 x 10 um block graded from the top, P = 100 N/m).
+
+Writes a CSV and a log-log work-precision PNG (one panel per case).
 
     python benchmarks/meshfree_work_precision.py [--out out/meshfree_wp] [--gp 3 1]
+        [--cases vibration hertz] [--hertz-spacings 0.4 0.25 0.2 0.1] [--fem-spacings ...]
 """
 
 import argparse
@@ -57,16 +65,48 @@ def case(h, gp):
     return comp.n_nodes, omega, time.perf_counter() - t0, n
 
 
+def hertz_rows(spacings, fem_spacings):
+    """Hertz rows: meshfree at each spacing, FEM P1 / Q1 / P2 if hybrid.fem exposes the case."""
+    from hybrid.meshfree.verify import hertz
+
+    rows = []
+    for h in spacings:
+        r = hertz(h)
+        rows.append({"case": "hertz", "model": "meshfree-3gp", "node_spacing": h, "nodes": r["nodes"],
+                     "a_ratio": r["a_ratio"], "p_ratio": r["p_ratio"], "rel_error": r["error"],
+                     "wall_s": r["wall_s"], "steps": r["steps"]})
+        print(f"hertz meshfree h {h:6.3f} nodes {r['nodes']:6d} a/aH {r['a_ratio']:.4f} p/p0 {r['p_ratio']:.4f} "
+              f"F/P {r['force_ratio']:.4f} error {r['error']:.2e} wall {r['wall_s']:.1f} s ({r['steps']} steps)", flush=True)
+    try:
+        from hybrid.fem.verify import hertz as fem_hertz
+    except ImportError:
+        print("hybrid.fem.verify.hertz not available: no FEM rows")
+        return rows
+    for el in ("P1", "Q1", "P2"):
+        for h in fem_spacings:
+            hh = 2 * h if el == "P2" else h
+            r = fem_hertz(el, hh)
+            rows.append({"case": "hertz", "model": f"fem-{el}", "node_spacing": hh, "nodes": r["dofs"] // 2,
+                         "a_ratio": r["a_ratio"], "p_ratio": r["p_ratio"], "rel_error": r["error"],
+                         "wall_s": r["wall_s"], "steps": r.get("steps", "")})
+            print(f"hertz fem {el} h {hh:6.3f} nodes {r['dofs'] // 2:6d} a/aH {r['a_ratio']:.4f} p/p0 {r['p_ratio']:.4f} "
+                  f"error {r['error']:.2e} wall {r['wall_s']:.1f} s", flush=True)
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="out/meshfree_wp")
     ap.add_argument("--spacings", type=float, nargs="+", default=[2.0, 1.0, 0.5, 0.25])
     ap.add_argument("--gp", type=int, nargs="+", default=[3, 1])
+    ap.add_argument("--cases", nargs="+", default=["vibration", "hertz"])
+    ap.add_argument("--hertz-spacings", type=float, nargs="+", default=[0.4, 0.25, 0.2, 0.1])
+    ap.add_argument("--fem-spacings", type=float, nargs="+", default=[0.16, 0.08, 0.04])
     args = ap.parse_args()
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-    ref = reference()
     rows = []
-    for gp in args.gp:
+    ref = reference() if "vibration" in args.cases else None
+    for gp in (args.gp if "vibration" in args.cases else []):
         for h in args.spacings:
             n, omega, wall, steps = case(h, gp)
             err = abs(omega / ref - 1)
@@ -74,8 +114,11 @@ def main():
                          "omega": omega, "reference": ref, "rel_error": err, "wall_s_per_period": wall, "steps": steps})
             print(f"gp {gp}  h {h:6.3f}  nodes {n:6d}  omega {omega:9.4f}  ref {ref:9.4f}  "
                   f"error {err:.2e}  wall/period {wall:.3e} s ({steps} steps)", flush=True)
+    if "hertz" in args.cases:
+        rows += hertz_rows(args.hertz_spacings, args.fem_spacings)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
     with open(args.out + ".csv", "w", newline="") as fh:
-        wr = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        wr = csv.DictWriter(fh, fieldnames=keys, restval="")
         wr.writeheader()
         wr.writerows(rows)
     import matplotlib
@@ -83,14 +126,22 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(5, 4))
-    for model in sorted({r["model"] for r in rows}):
-        rr = [r for r in rows if r["model"] == model]
-        ax.loglog([r["wall_s_per_period"] for r in rr], [r["rel_error"] for r in rr], "o-", label=model)
-    ax.set_xlabel("wall time per simulated period (s)")
-    ax.set_ylabel("relative error of the first frequency")
-    ax.set_title("meshfree square, free vibration")
-    ax.legend()
+    cases = [c for c in ("vibration", "hertz") if any(r["case"] == c for r in rows)]
+    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), squeeze=False)
+    labels = {"vibration": ("wall time per simulated period (s)", "relative error of the first frequency",
+                            "meshfree square, free vibration"),
+              "hertz": ("wall time, set-up + run to rest (s)", "max(|a/a_H - 1|, |p/p_0 - 1|)",
+                        "Hertz 2D: rigid cylinder on a block")}
+    for ax, cname in zip(axes[0], cases):
+        cr = [r for r in rows if r["case"] == cname]
+        for model in sorted({r["model"] for r in cr}):
+            rr = [r for r in cr if r["model"] == model]
+            wall = "wall_s_per_period" if cname == "vibration" else "wall_s"
+            ax.loglog([r[wall] for r in rr], [max(r["rel_error"], 1e-6) for r in rr], "o-", label=model)
+        ax.set_xlabel(labels[cname][0])
+        ax.set_ylabel(labels[cname][1])
+        ax.set_title(labels[cname][2])
+        ax.legend()
     fig.tight_layout()
     fig.savefig(args.out + ".png", dpi=120)
     print("wrote", args.out + ".csv", args.out + ".png")
