@@ -20,6 +20,7 @@ class State:
     comp : list of dict of arrays, one per component (same order as ``Model.components``)
     iface : dict of arrays (boundary arrays, candidate lists, contact history)
     ledger : dict of float, accumulated energies (µJ/m) not held by the components
+    wear : dict of arrays, the wear probe's memory (ejected grains, where they broke free)
     """
 
     t: float = 0.0
@@ -30,6 +31,7 @@ class State:
     comp: list = field(default_factory=list)
     iface: dict = field(default_factory=dict)
     ledger: dict = field(default_factory=dict)
+    wear: dict = field(default_factory=dict)
 
     def arrays(self):
         """Flat mapping ``name -> array`` of every array in the state (for checkpoints)."""
@@ -39,4 +41,13 @@ class State:
                 out[f"comp{k}/{n}"] = a
         for n, a in self.iface.items():
             out[f"iface/{n}"] = a
+        for n, a in self.wear.items():
+            out[f"wear/{n}"] = a
+        return out
+
+    def scalars(self):
+        """Time, step counters and the ledger: the non-array part of the state."""
+        out = {"t": self.t, "step": self.step, "dt": self.dt, "dt_critical": self.dt_critical,
+               "dt_min": self.dt_min}
+        out.update({f"ledger/{k}": v for k, v in self.ledger.items()})
         return out

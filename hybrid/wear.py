@@ -87,11 +87,26 @@ class WearProbe:
         spacing = np.median(np.linalg.norm(np.diff(_points(model, state)[iface.seg], axis=1)[:, 0], axis=1)) \
             if len(iface.seg) else 1.0
         self.step = 0.5 * spacing
-        self.removed = np.zeros(len(bg), bool)
-        self.broke_at = np.full((len(bg), 2), np.nan)
-        self.z0 = None
-        z = self._profile(model, state, ignore_damaged=False)
-        self.z0 = float(np.nanmean(z)) if np.any(np.isfinite(z)) else 0.0
+        w = state.wear  # the probe's memory lives in the state (checkpoints carry it)
+        self.w = w
+        if "removed" not in w:
+            w["removed"] = np.zeros(len(bg), bool)
+            w["broke_at"] = np.full((len(bg), 2), np.nan)
+            w["z0"] = np.zeros(1)
+            z = self._profile(model, state, ignore_damaged=False)
+            w["z0"][0] = float(np.nanmean(z)) if np.any(np.isfinite(z)) else 0.0
+
+    @property
+    def removed(self):
+        return self.w["removed"]
+
+    @property
+    def broke_at(self):
+        return self.w["broke_at"]
+
+    @property
+    def z0(self):
+        return float(self.w["z0"][0])
 
     def _centres(self, model, state):
         c = np.zeros((len(model.interface.body_group), 2))
