@@ -28,6 +28,9 @@ class Component:
     boundary_inv_mass = np.zeros(0)
     #: (n_boundary,) bool: point belongs to a rigid body (the interface shares its mass by length)
     boundary_rigid = np.zeros(0, bool)
+    #: (n_boundary,) float or None: consistent tributary length of a point divided by the
+    #: half-sum of its two segments (None: 1 everywhere; P2 edges: 2/3 corner, 4/3 mid-side)
+    boundary_weight = None
 
     @property
     def n_boundary(self):

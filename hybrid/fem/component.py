@@ -259,6 +259,17 @@ class FemComponent(_Base):
         np.add.at(length, local[f[~lin, 1]], L_f[~lin] / 6)
         np.add.at(length, local[f[~lin, 2]], 2 * L_f[~lin] / 3)
         self.boundary_length = length
+        # the interface's tributary of a point is half of each adjacent segment: scale it to
+        # the consistent one (P2: L/6, 2L/3, L/6 of the edge) so contact forces follow the
+        # element's consistent load vector
+        half = np.zeros(len(nodes))
+        sd = X[nodes[self.boundary_segments[:, 1]]] - X[nodes[self.boundary_segments[:, 0]]]
+        if self.period > 0:
+            sd[:, 0] -= self.period * np.round(sd[:, 0] / self.period)
+        sl = np.linalg.norm(sd, axis=1)
+        np.add.at(half, self.boundary_segments[:, 0], 0.5 * sl)
+        np.add.at(half, self.boundary_segments[:, 1], 0.5 * sl)
+        self.boundary_weight = np.divide(length, half, out=np.ones_like(length), where=half > 0)
 
     # ----------------------------------------------------------------- state and step
     def init_state(self):

@@ -50,6 +50,8 @@ class Interface:
         self.seg = cat([c.boundary_segments + c.point_offset for c in components], np.int64, (0, 2)).reshape(-1, 2)
         self.pt_inv_mass = cat([c.boundary_inv_mass for c in components], float, 0)
         self.pt_rigid = cat([c.boundary_rigid for c in components], bool, 0)
+        self.pt_weight = cat([c.boundary_weight if getattr(c, "boundary_weight", None) is not None
+                              else np.ones(c.n_boundary) for c in components], float, 0)
         self.body_group = np.asarray(body_group, np.int64)
         self.pt_group = self.body_group[self.pt_body] if n else np.zeros(0, np.int64)
         nbod = len(self.body_group)
@@ -137,7 +139,7 @@ class Interface:
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
         if g:
-            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], st["grp_pt"],
+            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], st["grp_pt"],
                            st["cand_seg"], self.period, True, seg_, xi, gap, ln, nrm)
         ok = seg_ >= 0
         law = np.full(g, -1, np.int64)
@@ -296,7 +298,7 @@ class Interface:
         st["f"][:] = 0.0
         if "bond_pt" in st and len(st["bond_pt"]):
             eb = np.zeros(2)
-            bond_forces(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.period, st["bond_pt"],
+            bond_forces(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.period, st["bond_pt"],
                         st["bond_seg"], st["bond_law"], st["bond_gap0"], st["bond_xi0"], self.czm_k0,
                         self.czm_p_lim, self.czm_delta_res, self.czm_p_res, self.czm_dD_f, self.czm_p_f,
                         self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_pt_"], st["bond_len"],
@@ -307,7 +309,7 @@ class Interface:
         if not self.active or len(st["grp_pt"]) == 0:
             st["energy"][0] = 0.0
             return
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], st["grp_pt"],
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], st["grp_pt"],
                        st["cand_seg"], self.period, True, st["g_seg"], st["g_xi"], st["g_gap"],
                        st["g_len"], st["g_n"])
         e = np.zeros(3)
@@ -347,7 +349,7 @@ class Interface:
             return rec
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, st["grp_start"], gpt,
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], gpt,
                        st["cand_seg"], self.period, False, seg_, xi, gap, ln, nrm)
         x = st["x"]
         trib = ln  # projected tributary, as the force uses it

@@ -24,7 +24,7 @@ def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
 
 
 @njit(cache=True)
-def bond_forces(x, seg, seg_of_a, seg_of_b, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
+def bond_forces(x, seg, seg_of_a, seg_of_b, pt_weight, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                 law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
                 bond_pn, bond_pt_, bond_len, f, energy):
     """Cohesive forces of all intact bonds for one step; damage updated in ``hist``.
@@ -52,7 +52,7 @@ def bond_forces(x, seg, seg_of_a, seg_of_b, period, bond_pt, bond_seg, bond_law,
         law = bond_law[k]
         open_n = gap - bond_gap0[k]
         open_t = (xi - bond_xi0[k]) * ln
-        l = tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, min(max(xi, 0.0), 1.0), ln, period)
+        l = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, min(max(xi, 0.0), 1.0), ln, period)
         pn, pt, dd = czm_bond_update(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
                                      law_pres[law], law_dDf[law], law_pf[law], law_mag[law], hist[k])
         energy[1] += dd * l

@@ -109,12 +109,14 @@ def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
 
 
 @njit(cache=True)
-def group_geometry(x, seg, seg_of_a, seg_of_b, grp_start, grp_pt, cand_seg, period,
+def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, cand_seg, period,
                    projecting_only, g_seg, g_xi, g_gap, g_len, g_n):
     """Contact geometry of every group: closest segment, parameter, gap, tributary length.
 
     Parameters
     ----------
+    pt_weight : (n,) float, the body's consistent tributary length of a point divided by the
+        half-sum of its adjacent segments (1 but for P2 elements: 2/3 at corners, 4/3 mid-side)
     projecting_only : bool
         True: only segments onto which the point projects (0 <= xi <= 1) qualify, and a
         group without one gets ``g_seg = -1``.  False (time-step estimate): the closest
@@ -164,7 +166,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, grp_start, grp_pt, cand_seg, peri
         g_n[g, 1] = -tx
         g_xi[g] = bxi
         g_gap[g] = bgap
-        g_len[g] = tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, bxi, ln, period)
+        g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, bxi, ln, period)
 
 
 @njit(cache=True)
