@@ -12,6 +12,7 @@ import scipy.sparse as sp
 
 from hybrid.errors import CaseError
 from hybrid.units import acceleration_to_internal, density_to_internal
+from hybrid.fem import output as _out
 from hybrid.fem.discretize import ELEMENTS, discretize_body
 from hybrid.fem.loads import flatten_loads
 from hybrid.fem.meshing import rectangle_mesh, read_mesh
@@ -437,26 +438,24 @@ class FemComponent(_Base):
     def gauss_stress(self, st):
         """Cauchy stress at quadrature points, one ``(ne, nq, 4)`` array per element group
         (``sxx, syy, sxy, szz``, MPa)."""
-        res = []
-        for g in self.groups:
-            out = np.zeros(g["dNdX"].shape[:2] + (4,))
-            kf.fem_gauss_stress(g["nodes"], g["dNdX"], g["mu"], g["lam"],
-                                np.full(len(g["mu"]), g["nonlinear"]), st["node_x"],
-                                self.node_X, out)
-            res.append(out)
-        return res
+        return _out.gauss_stress(self, st)
 
     def node_stress(self, st):
         """(n, 4) MPa: area-weighted mean over each node's elements of their mean stress."""
-        acc = np.zeros((self.n_nodes, 4))
-        wsum = np.zeros(self.n_nodes)
-        for g, s in zip(self.groups, self.gauss_stress(st)):
-            area = g["w"].sum(axis=1)
-            mean = np.einsum("eq,eqk->ek", g["w"], s) / area[:, None]
-            for a in range(g["nodes"].shape[1]):
-                np.add.at(acc, g["nodes"][:, a], area[:, None] * mean)
-                np.add.at(wsum, g["nodes"][:, a], area)
-        return acc / np.maximum(wsum, 1e-300)[:, None]
+        return _out.node_stress(self, st)
+
+    def node_reference(self):
+        """{group: (N, 2) float} reference node positions, µm, bodies in order."""
+        return _out.node_reference(self)
+
+    def node_output(self, st, fields):
+        """{group: {field: array}} of the requested node fields plus ``active`` (see
+        :func:`hybrid.fem.output.node_output`)."""
+        return _out.node_output(self, st, fields)
+
+    def node_damage(self, point_damage):
+        """{group: (N,) float}: boundary-point damage on its node, 0 inside."""
+        return _out.node_damage(self, point_damage)
 
     # ----------------------------------------------------------------- scikit-fem bridge
     def body_displacement(self, st, b):

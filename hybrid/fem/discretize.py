@@ -104,7 +104,7 @@ def discretize_body(points, cells, element, material, periodic=None, table=None)
 
     # lumped mass, element by element: row sums (P1, Q1) or HRZ (P2)
     rho = material["rho"]
-    phi = np.array([mb.basis[i][0].value for i in range(mb.Nbfun)])  # (nb, ne, nq)
+    phi = np.array([np.asarray(mb.basis[i][0]) for i in range(mb.Nbfun)])  # (nb, ne, nq)
     dx = mb.dx  # (ne, nq)
     if element == "P2":
         diag = np.einsum("ieq,eq->ie", phi * phi, dx)
@@ -142,7 +142,7 @@ def discretize_body(points, cells, element, material, periodic=None, table=None)
 
     # element data for the element loop (neo-Hookean, stress output)
     grads = np.array([sb.basis[i][0].grad for i in range(sb.Nbfun)])  # (nb, 2, ne, nq)
-    vals = np.array([sb.basis[i][0].value for i in range(sb.Nbfun)])  # (nb, ne, nq)
+    vals = np.array([np.asarray(sb.basis[i][0]) for i in range(sb.Nbfun)])  # (nb, ne, nq)
     elem_dNdX = np.ascontiguousarray(grads.transpose(2, 3, 0, 1))
     elem_N = np.ascontiguousarray(vals.transpose(1, 2, 0))
     elem_w = np.ascontiguousarray(sb.dx)
