@@ -298,7 +298,7 @@ class Interface:
         st["f"][:] = 0.0
         if "bond_pt" in st and len(st["bond_pt"]):
             eb = np.zeros(2)
-            bond_forces(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.period, st["bond_pt"],
+            bond_forces(st["x"], self.seg, self.period, st["bond_pt"],
                         st["bond_seg"], st["bond_law"], st["bond_gap0"], st["bond_xi0"], self.czm_k0,
                         self.czm_p_lim, self.czm_delta_res, self.czm_p_res, self.czm_dD_f, self.czm_p_f,
                         self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_pt_"], st["bond_len"],

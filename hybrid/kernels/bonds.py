@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
-from .contact import segment_frame, tributary
+from .contact import segment_frame
 
 __all__ = ["bond_forces", "bond_openings"]
 
@@ -24,7 +24,7 @@ def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
 
 
 @njit(cache=True)
-def bond_forces(x, seg, seg_of_a, seg_of_b, pt_weight, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
+def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                 law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
                 bond_pn, bond_pt_, bond_len, f, energy):
     """Cohesive forces of all intact bonds for one step; damage updated in ``hist``.
@@ -37,7 +37,8 @@ def bond_forces(x, seg, seg_of_a, seg_of_b, pt_weight, period, bond_pt, bond_seg
     law_* : (n_laws,) float / bool: k0 (MPa/µm), p_lim, delta_res, p_res, dD_f, p_f, magnitude mode
     hist : (m, HIST_SIZE) float, the law's history rows, updated
     bond_pn, bond_pt_ : (m,) float, out: normal (> 0 tensile) and tangential tractions, MPa
-    bond_len : (m,) float, out: tributary length, µm
+    bond_len : (m,) float, tributary length at bonding (reference), µm; on a deformable body a
+        length recomputed from the deformed boundary would make the bond non-conservative
     f : (n, 2) float, accumulated forces on boundary points, N/m
     energy : (2,) float: [0] stored (set), [1] damage dissipation (accumulated), µJ/m
     """
@@ -52,7 +53,7 @@ def bond_forces(x, seg, seg_of_a, seg_of_b, pt_weight, period, bond_pt, bond_seg
         law = bond_law[k]
         open_n = gap - bond_gap0[k]
         open_t = (xi - bond_xi0[k]) * ln
-        l = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, min(max(xi, 0.0), 1.0), ln, period)
+        l = bond_len[k]  # the tributary at bonding: a bond's energy is per reference length
         pn, pt, dd = czm_bond_update(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
                                      law_pres[law], law_dDf[law], law_pf[law], law_mag[law], hist[k])
         energy[1] += dd * l

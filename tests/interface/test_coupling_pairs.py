@@ -119,13 +119,11 @@ def test_coupling_moment_zero_at_zero_gap(law):
 ONSET_REASON = ("a penalty contact that closes inside a step does work 0.5 k pen gap_before that "
                 "its stored energy never held: first order in dt (converges, see the slow test); "
                 "~10 steps per contact at dt_safety 0.1 on a rigid body miss 1e-3")
+# the cohesive entries (bond length recomputed from the deformed boundary; first-order
+# damage dissipation) were fixed in hybrid/kernels/bonds.py and the law; the impact onset
+# of a penalty contact is inherent to explicit penalty contact and stays
 _FAILING = {
     (("rigid", "rigid"), "mohr-coulomb"): "onset", (("rigid", "meshfree"), "mohr-coulomb"): "onset",
-    (("rigid", "rigid"), "czm"): "diss", (("rigid", "rigid"), "czm-fatigue"): "diss",
-    (("rigid", "meshfree"), "czm"): "len", (("rigid", "meshfree"), "czm-fatigue"): "len",
-    (("rigid", "fem"), "czm"): "len", (("rigid", "fem"), "czm-fatigue"): "len",
-    (("meshfree", "meshfree"), "czm-fatigue"): "len", (("meshfree", "fem"), "czm-fatigue"): "len",
-    (("fem", "fem"), "czm"): "len", (("fem", "fem"), "czm-fatigue"): "len",
 }
 ENERGY_XFAIL = set(_FAILING)
 BOND_LEN_REASON = ("hybrid/kernels/bonds.py recomputes the bond's tributary length from the "

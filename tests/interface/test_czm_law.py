@@ -170,12 +170,10 @@ def _fracture_energy_error(n, p_res=0.0, shear=False):
 
 
 def test_czm_monotonic_opening_dissipates_fracture_energy_and_converges():
-    errs = [_fracture_energy_error(n) for n in (1500, 3000, 6000)]
-    assert abs(errs[-1]) < 1e-3
-    assert abs(errs[0]) > abs(errs[1]) > abs(errs[2])
-    # first order in the opening step
-    assert errs[0] / errs[1] == pytest.approx(2.0, rel=0.1)
-    assert errs[1] / errs[2] == pytest.approx(2.0, rel=0.1)
+    # the dissipation 0.5 dk o_{i-1} o_i sums to the area under the softening line exactly,
+    # at any opening step (with the secant stiffness linear in the opening on that branch)
+    errs = [_fracture_energy_error(n) for n in (150, 1500, 6000)]
+    assert max(abs(e) for e in errs) < 1e-12
     # a residual traction: triangle + trapezoid area, all dissipated once broken
     assert abs(_fracture_energy_error(6000, p_res=200.0)) < 1e-3
 

@@ -32,9 +32,13 @@ Per update, with D0 the damage before it:
 3. D = 1 (or, with fatigue, p_max(D) <= p_f) breaks the bond: cohesive tractions zero
    from then on (the contact kernel switches the pair to Mohr-Coulomb).
 
-Dissipation of an update: ``0.5 (k_D(D0) - k_D(D)) (max(open_n, 0)^2 + open_t^2)``, the
-drop of stored energy caused by the fall of the secant stiffness at the current opening
-(``k_D(D) = 0`` for a bond that breaks in this update).  The compressive energy
+Dissipation of an update: ``0.5 (k_D(D0) - k_D(D)) (a_n0 a_n + max(t0 t, 0))``, with a_n,
+t the tensile normal and tangential openings of this update and a_n0, t0 those of the
+previous one (``k_D(D) = 0`` for a bond that breaks in this update).  It is the drop of
+stored energy caused by the fall of the secant stiffness, taken at the geometric mean of
+the two openings: with the trapezoidal work of the tractions, 0.5 (p0 + p1) (o1 - o0), the
+balance work = stored change + dissipation then holds exactly, update by update (the
+current-opening form 0.5 dk o1^2 leaves a first-order residual -0.5 dk o1 (o1 - o0)).  The compressive energy
 ``0.5 k0 open_n^2`` is not dissipated on breaking: the Mohr-Coulomb contact that takes
 over (k_n = k0) stores it.
 
@@ -47,6 +51,8 @@ History row (``HIST_SIZE`` float64, zeros = intact bond)
 ``HIST_LAST_T``     tangential traction magnitude at the last update, MPa
 ``HIST_BROKEN``     1.0 once broken, else 0.0
 ``HIST_D_FATIGUE``  part of D that came from fatigue increments (diagnostic)
+``HIST_LAST_OPEN_N`` tensile normal opening max(open_n, 0) at the last update, µm
+``HIST_LAST_OPEN_T`` tangential opening at the last update, µm
 """
 
 import numpy as np
@@ -61,6 +67,8 @@ __all__ = [
     "HIST_LAST_T",
     "HIST_BROKEN",
     "HIST_D_FATIGUE",
+    "HIST_LAST_OPEN_N",
+    "HIST_LAST_OPEN_T",
     "czm_bond_update",
     "czm_stored_energy",
     "czm_envelope",
@@ -78,7 +86,9 @@ HIST_LAST_N = 3
 HIST_LAST_T = 4
 HIST_BROKEN = 5
 HIST_D_FATIGUE = 6
-HIST_SIZE = 7
+HIST_LAST_OPEN_N = 7
+HIST_LAST_OPEN_T = 8
+HIST_SIZE = 9
 
 _NEWTON_MAX_IT = 100
 _D_TOL = 1e-15
@@ -238,8 +248,8 @@ def czm_bond_update(open_n, open_t, k0, p_lim, delta_res, p_res, dD_f, p_f, magn
         the side whose displacement ``open_t`` measures).  0 once broken.
     d_diss : float, MPa·µm
         Energy per unit boundary length dissipated by the damage of this update,
-        ``0.5 (k_D(D0) - k_D(D)) (max(open_n, 0)^2 + open_t^2)`` (k_D(D) = 0 when the bond
-        breaks in this update).
+        ``0.5 (k_D(D0) - k_D(D)) (a_n0 a_n + max(t0 t, 0))`` with the openings of the previous
+        update (a_n0, t0) and of this one (k_D(D) = 0 when the bond breaks in this update).
     """
     if hist[HIST_BROKEN] != 0.0:
         return 0.0, 0.0, 0.0
@@ -276,18 +286,21 @@ def czm_bond_update(open_n, open_t, k0, p_lim, delta_res, p_res, dD_f, p_f, magn
             hist[HIST_D_FATIGUE] += 1.0 - D0
         else:
             hist[HIST_D_FATIGUE] += D - D0
+    mix = a_n * hist[HIST_LAST_OPEN_N] + max(open_t * hist[HIST_LAST_OPEN_T], 0.0)
+    hist[HIST_LAST_OPEN_N] = a_n
+    hist[HIST_LAST_OPEN_T] = open_t
     if D >= D_cap:
         hist[HIST_D] = 1.0
         hist[HIST_BROKEN] = 1.0
         hist[HIST_LAST_N] = 0.0
         hist[HIST_LAST_T] = 0.0
-        return 0.0, 0.0, 0.5 * k_old * (a_n * a_n + a_t * a_t)
+        return 0.0, 0.0, 0.5 * k_old * mix
     k = czm_secant_stiffness(D, k0, p_lim, delta_res, p_res)
     hist[HIST_D] = D
     hist[HIST_LAST_N] = k * a_n + q_c
     hist[HIST_LAST_T] = k * a_t
     p_n = k * open_n if open_n > 0.0 else k0 * open_n
-    return p_n, k * open_t, 0.5 * (k_old - k) * (a_n * a_n + a_t * a_t)
+    return p_n, k * open_t, 0.5 * (k_old - k) * mix
 
 
 @njit(cache=True, inline="never")
