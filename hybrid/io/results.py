@@ -120,7 +120,10 @@ class ResultWriter:
             fields = self.model.case.output.get("fields", [])
             for comp, cs in zip(self.model.components, state.comp):
                 if hasattr(comp, "node_output"):
-                    for group, arrs in comp.node_output(cs, fields).items():
+                    out = comp.node_output(cs, fields)
+                    if "damage" in fields and hasattr(comp, "node_damage"):
+                        self._fill_damage(comp, state, out)
+                    for group, arrs in out.items():
                         for key, a in arrs.items():
                             _grow(self.node_ds[(group, key)], a)
         for k, ds in enumerate(self.load_ds):
@@ -140,6 +143,16 @@ class ResultWriter:
             _grow(off, m0 + m)
         self.n_frames += 1
         f.flush()
+
+    def _fill_damage(self, comp, state, out):
+        """Node damage from the interface's bonds (the components do not know their bonds)."""
+        iface = self.model.interface
+        if not iface.active:
+            return
+        pd = iface.point_damage(state.iface)[comp.point_offset:comp.point_offset + comp.n_boundary]
+        for group, d in comp.node_damage(pd).items():
+            if group in out and "damage" in out[group]:
+                out[group]["damage"] = d
 
     def close(self, stats):
         """Write ``/stats`` attributes and close the file."""
