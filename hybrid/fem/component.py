@@ -151,6 +151,7 @@ class FemComponent(_Base):
             inv[perm] = np.arange(len(perm))
             p2 = np.column_stack([2 * perm, 2 * perm + 1]).ravel()
             K = d["K"][p2][:, p2].tocsr()
+            K = (0.5 * (K + K.T)).tocsr()  # symmetric to round-off: make it exact
             n = len(perm)
             Ks.append(K)
             Kl.append(K if mat["model"] == "linear-elastic" else sp.csr_matrix(K.shape))
@@ -189,13 +190,12 @@ class FemComponent(_Base):
         self.node_damping = np.concatenate(damp) if damp else np.zeros(0)
         self.K = sp.block_diag(Ks, format="csr") if Ks else sp.csr_matrix((0, 0))
         Klin = sp.block_diag(Kl, format="csr") if Kl else sp.csr_matrix((0, 0))
-        bsr = sp.bsr_matrix(Klin, blocksize=(2, 2))
-        bsr.sort_indices()
-        self.bsr_indptr = bsr.indptr.astype(np.uint64)
-        self.bsr_indices = bsr.indices.astype(np.uint64)
-        self.bsr_blocks = np.ascontiguousarray(bsr.data).reshape(-1)
         self._X_flat = self.node_X.reshape(-1)
         self.parallel = any((b.get("options") or {}).get("parallel", False) for _, b in bodies)
+        #: linear stiffness in 2 x 2 blocks: the upper block triangle (serial kernel) or the
+        #: whole matrix (threaded kernel); unsigned 32-bit indices when they fit
+        self.k_symmetric = not self.parallel
+        self.k_indptr, self.k_indices, self.k_blocks = _block_csr(Klin, self.k_symmetric)
         self.groups = []
         for (element, model), grp in groups.items():
             self.groups.append({
@@ -227,12 +227,7 @@ class FemComponent(_Base):
         self._omega2 = None
         pn = self._loads["p_facets"]
         self._p_nodes = np.unique(pn[pn >= 0]) if len(pn) else np.zeros(0, np.int64)
-        self._damp_m = self.node_damping * self.node_mass
-        self._has_damping = bool(np.any(self._damp_m > 0))
-        if self._has_damping:
-            self._ledger_nodes = np.arange(self.n_nodes)
-        else:
-            self._ledger_nodes = np.union1d(self._p_nodes, self._loads["dof"] // 2).astype(np.int64)
+        self.refresh_damping()
 
     # ----------------------------------------------------------------- boundary view
     def _boundary_view(self, info):
@@ -292,55 +287,36 @@ class FemComponent(_Base):
         return st
 
     def kick(self, st, h, t=None):
-        """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at t; reactions."""
+        """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at t; reactions.
+
+        The ledger (``st["work"]``) adds force times the mean of the velocities before and
+        after the kick, the exact kinetic-energy change of a velocity-Verlet kick: damping on
+        every DOF, pressure on the loaded nodes, ``m dv - h f`` on imposed DOFs.
+        """
         t = st["t"][0] if t is None else t
         L = self._loads
-        idx = self._ledger_nodes  # nodes whose forces do work the ledger counts
-        v_old = st["node_v"][idx] if len(idx) else None
-        ks.fem_kick(st["node_v"], st["node_f"], self.inv_mass_free, h)
-        if len(L["dof"]):
-            ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"], t,
-                          st["node_v"])
-            ks.fem_reactions(L["dof"], L["dof_table"], L["dof_row"], L["tab_off"], L["tab_t"],
-                             L["tab_v"], t, self.node_mass, st["node_f"], L["kin_rows"],
-                             st["load_reaction"])
-        if len(idx):
-            # work of a kick: force times the mean of the velocities before and after it,
-            # the exact kinetic-energy change of a velocity-Verlet kick
-            vm = np.zeros((self.n_nodes, 2)) if len(idx) < self.n_nodes else v_old
-            vm[idx] = 0.5 * (v_old + st["node_v"][idx])
-            if self._has_damping:
-                st["work"][1] += h * float(np.sum(self._damp_m[:, None] * st["v_force"] * vm))
-            if len(L["p_value"]):
-                p = self._p_nodes
-                st["work"][0] += h * float(np.sum(st["node_f_p"][p] * vm[p]))
-            if len(L["dof"]):
-                # imposed DOFs: the load supplies m dv - h f (exact for the imposed jump)
-                d = L["dof"]
-                dv = np.zeros((self.n_nodes, 2))
-                dv[idx] = st["node_v"][idx] - v_old
-                m = self.node_mass[d // 2]
-                fd = st["node_f"].reshape(-1)[d]
-                st["work"][0] += float(np.sum((m * dv.reshape(-1)[d] - h * fd) * vm.reshape(-1)[d]))
+        ks.fem_kick_loads(st["node_v"], st["node_f"], self.inv_mass_free, h, self._damp_m,
+                          st["v_force"], self._has_damping, L["dof"], L["dof_table"],
+                          L["dof_row"], L["tab_off"], L["tab_t"], L["tab_v"], t, self.node_mass,
+                          L["kin_rows"], self._p_nodes, st["node_f_p"], st["load_reaction"],
+                          st["work"])
 
     def drift(self, st, h, t):
         """``x += h v``, imposed DOFs moving at their velocity at ``t + h/2``."""
         L = self._loads
-        if len(L["dof"]):
-            ks.fem_impose(L["dof"], L["dof_table"], L["tab_off"], L["tab_t"], L["tab_v"],
-                          t + 0.5 * h, st["node_v"])
-        ks.fem_drift(st["node_x"], st["node_v"], h)
+        ks.fem_drift_loads(st["node_x"], st["node_v"], h, L["dof"], L["dof_table"],
+                           L["tab_off"], L["tab_t"], L["tab_v"], t + 0.5 * h)
         st["t"][0] = t + h
 
     def compute_forces(self, st, t):
         """Overwrite ``node_f`` with internal, gravity, damping, external and pressure forces."""
         st["t"][0] = t
-        if self._has_damping:
-            st["v_force"][:] = st["node_v"]  # the velocity the damping force uses
-        fn = kf.fem_bsr_forces_parallel if self.parallel else kf.fem_bsr_forces
-        fn(self.bsr_indptr, self.bsr_indices, self.bsr_blocks, st["node_x"].reshape(-1),
+        fn = kf.fem_sym_forces if self.k_symmetric else kf.fem_bsr_forces_parallel
+        # damping: the kernel also keeps the velocity its damping force used (the ledger's)
+        fn(self.k_indptr, self.k_indices, self.k_blocks, st["node_x"].reshape(-1),
            self._X_flat, st["node_v"].reshape(-1), self.node_mass, self.node_damping,
-           self.gravity, st["node_f_ext"].reshape(-1), st["node_f"].reshape(-1))
+           self.gravity, st["node_f_ext"].reshape(-1), st["v_force"].reshape(-1),
+           self._has_damping, st["node_f"].reshape(-1))
         for g in self._nh_groups:
             kf.fem_neo_hookean_forces(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],
                                       st["node_x"], self.node_X, st["node_f"], st["inverted"])
@@ -412,6 +388,11 @@ class FemComponent(_Base):
         np.add.at(acc, inv, np.concatenate(vals))
         return float(acc.max())
 
+    def refresh_damping(self):
+        """Re-read ``node_damping`` after it was changed in place (``relax`` does)."""
+        self._damp_m = self.node_damping * self.node_mass
+        self._has_damping = bool(np.any(self._damp_m > 0))
+
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs)."""
         return float(self.node_damping.max()) if self.n_nodes else 0.0
@@ -422,8 +403,12 @@ class FemComponent(_Base):
         v = st["node_v"]
         kin = 0.5 * float(np.sum(self.node_mass[:, None] * v * v))
         out = np.zeros(1)
-        kf.fem_bsr_energy(self.bsr_indptr, self.bsr_indices, self.bsr_blocks,
-                          st["node_x"].reshape(-1), self._X_flat, out)
+        if self.k_symmetric:
+            kf.fem_sym_energy(self.k_indptr, self.k_indices, self.k_blocks,
+                              st["node_x"].reshape(-1), self._X_flat, out)
+        else:
+            kf.fem_bsr_energy(self.k_indptr, self.k_indices, self.k_blocks,
+                              st["node_x"].reshape(-1), self._X_flat, out)
         el = out[0]
         for g in self._nh_groups:
             kf.fem_neo_hookean_energy(g["nodes"], g["dNdX"], g["w"], g["mu"], g["lam"],
@@ -468,6 +453,29 @@ class FemComponent(_Base):
         """Add a scikit-fem load vector ``F`` (2 n_full,) of body ``b`` to ``node_f_ext``."""
         nodes = self.bodies[b]["node_of_dof"]
         np.add.at(st["node_f_ext"], nodes, np.asarray(F).reshape(-1, 2))
+
+
+def _block_csr(K, upper):
+    """2 x 2 block-CSR arrays ``(indptr, indices, blocks (4 nnzb,))`` of a (2n, 2n) matrix.
+
+    ``upper``: keep the blocks on and above the diagonal only (K symmetric), the diagonal
+    block first in every row that has blocks.  Indices are uint32 when they fit, else uint64.
+    """
+    bsr = sp.bsr_matrix(K, blocksize=(2, 2))
+    bsr.sort_indices()
+    indptr, indices, data = bsr.indptr, bsr.indices, bsr.data
+    if upper:
+        rows = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
+        keep = indices >= rows
+        counts = np.bincount(rows[keep], minlength=len(indptr) - 1)
+        indptr = np.concatenate([[0], np.cumsum(counts)])
+        indices, data = indices[keep], data[keep]
+        first = indptr[:-1][counts > 0]
+        if not np.array_equal(indices[first], np.flatnonzero(counts)):
+            raise RuntimeError("stiffness row without a diagonal block")
+    dtype = np.uint32 if len(indices) < 2**32 - 1 and len(indptr) < 2**32 - 1 else np.uint64
+    return (np.ascontiguousarray(indptr, dtype), np.ascontiguousarray(indices, dtype),
+            np.ascontiguousarray(data, float).reshape(-1))
 
 
 def _largest_eig(K, m):

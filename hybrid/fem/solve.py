@@ -69,6 +69,7 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         damping = 2.0 * lowest_omega(comp)
     if damping is not None:
         comp.node_damping[:] = damping
+        comp.refresh_damping()
     c = float(comp.node_damping.max()) if comp.n_nodes else 0.0
     if dt is None:
         w = np.sqrt(comp.omega2_bulk())
@@ -92,3 +93,4 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         return max_steps, res
     finally:
         comp.node_damping[:] = saved
+        comp.refresh_damping()

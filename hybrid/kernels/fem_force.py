@@ -1,4 +1,4 @@
-"""Internal forces of FEM bodies: fused block-CSR kernel (linear) and element loop (neo-Hookean).
+"""Internal forces of FEM bodies: fused block-CSR kernels (linear) and element loop (neo-Hookean).
 
 All arrays are flat over every FEM body of a scene.  Lengths µm, stresses MPa, masses in the
 internal unit (1e-6 kg/m per unit thickness), forces N/m.
@@ -8,7 +8,8 @@ import numpy as np
 from numba import njit, prange
 
 __all__ = [
-    "fem_bsr_forces", "fem_bsr_forces_parallel", "fem_bsr_energy",
+    "fem_sym_forces", "fem_bsr_forces_parallel", "fem_sym_energy",
+    "fem_bsr_energy",
     "fem_neo_hookean_forces", "fem_neo_hookean_energy", "fem_gauss_stress",
 ]
 
@@ -27,18 +28,43 @@ def _bsr_row(i, indptr, indices, blocks, x, X):
 
 
 @njit(cache=True, fastmath=True)
-def fem_bsr_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
-    """Zero and fill nodal forces: ``f = -K (x - X) + m (g - c v) + f_ext``.
+def _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f):
+    gx = gravity[0]
+    gy = gravity[1]
+    if keep_v:
+        for i in range(n):
+            m = mass[i]
+            c = damping[i]
+            f[2 * i] = m * (gx - c * v[2 * i]) + f_ext[2 * i]
+            f[2 * i + 1] = m * (gy - c * v[2 * i + 1]) + f_ext[2 * i + 1]
+            v_force[2 * i] = v[2 * i]
+            v_force[2 * i + 1] = v[2 * i + 1]
+    else:  # no damping anywhere: v is not read
+        for i in range(n):
+            m = mass[i]
+            f[2 * i] = m * gx + f_ext[2 * i]
+            f[2 * i + 1] = m * gy + f_ext[2 * i + 1]
 
-    All vectors are flat views ``(2 n,)`` of ``(n, 2)`` arrays (DOF ``2 i + c``).
+
+@njit(cache=True, fastmath=True)
+def fem_sym_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext,
+                   v_force, keep_v, f):
+    """Zero and fill nodal forces ``f = -K (x - X) + m (g - c v) + f_ext`` from the upper
+    block triangle of a symmetric K.
+
+    Every stored off-diagonal block ``K_ij`` (j > i) acts twice, ``f_i -= K_ij u_j`` and
+    ``f_j -= K_ij^T u_i``, so the matrix streams through memory once at half the size of the
+    full block-CSR.  All vectors are flat views ``(2 n,)`` of ``(n, 2)`` arrays (DOF
+    ``2 i + c``).  Serial: the scatter to ``f_j`` is not thread-safe.
 
     Parameters
     ----------
-    indptr : (n + 1,) uint64
-        Block-row pointers of K (2 x 2 blocks, one per node pair).
-    indices : (nnzb,) uint64
-        Block column (node) indices (unsigned: no wrap-around test in the inner loop).
-    blocks : (4 nnzb,) float, N/m/µm
+    indptr : (n + 1,) uint32 or uint64
+        Block-row pointers of the upper triangle (the diagonal block first in every row).
+    indices : (nnzb,) uint32 or uint64
+        Block column (node) indices, ascending in a row, ``indices[indptr[i]] == i``
+        (unsigned: no wrap-around test; 32-bit: half the index traffic).
+    blocks : (4 nnzb,) float64, N/m/µm
         Stiffness blocks, row-major ``k00, k01, k10, k11``.
     x, X : (2 n,) float, µm
         Current and reference node positions.
@@ -50,23 +76,46 @@ def fem_bsr_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_e
     gravity : (2,) float, µm/µs^2
     f_ext : (2 n,) float, N/m
         Constant external nodal forces.
+    v_force : (2 n,) float, m/s
+        Output when ``keep_v``: the velocity the damping force used.
+    keep_v : bool
+        True when some node is damped; False: every ``damping`` is 0 and ``v`` is not read.
     f : (2 n,) float, N/m
         Output, overwritten.
     """
     n = len(mass)
-    gx = gravity[0]
-    gy = gravity[1]
+    _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f)
     for i in range(n):
-        fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
-        m = mass[i]
-        c = damping[i]
-        f[2 * i] = -fx + m * (gx - c * v[2 * i]) + f_ext[2 * i]
-        f[2 * i + 1] = -fy + m * (gy - c * v[2 * i + 1]) + f_ext[2 * i + 1]
+        uix = x[2 * i] - X[2 * i]
+        uiy = x[2 * i + 1] - X[2 * i + 1]
+        k0 = indptr[i]
+        k1 = indptr[i + 1]
+        if k1 == k0:
+            continue
+        fx = blocks[4 * k0] * uix + blocks[4 * k0 + 1] * uiy
+        fy = blocks[4 * k0 + 2] * uix + blocks[4 * k0 + 3] * uiy
+        for k in range(k0 + 1, k1):
+            j = indices[k]
+            ux = x[2 * j] - X[2 * j]
+            uy = x[2 * j + 1] - X[2 * j + 1]
+            a = blocks[4 * k]
+            b = blocks[4 * k + 1]
+            c = blocks[4 * k + 2]
+            d = blocks[4 * k + 3]
+            fx += a * ux + b * uy
+            fy += c * ux + d * uy
+            f[2 * j] -= a * uix + c * uiy
+            f[2 * j + 1] -= b * uix + d * uiy
+        f[2 * i] -= fx
+        f[2 * i + 1] -= fy
 
 
 @njit(cache=True, parallel=True, fastmath=True)
-def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext, f):
-    """Threaded variant of :func:`fem_bsr_forces` (same arguments)."""
+def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext,
+                            v_force, keep_v, f):
+    """Threaded variant of :func:`fem_sym_forces` from the whole block-CSR K (same arguments,
+    ``indptr, indices, blocks`` of every block of K): rows are independent, so the result
+    does not depend on the number of threads."""
     n = len(mass)
     gx = gravity[0]
     gy = gravity[1]
@@ -76,18 +125,47 @@ def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gra
         c = damping[i]
         f[2 * i] = -fx + m * (gx - c * v[2 * i]) + f_ext[2 * i]
         f[2 * i + 1] = -fy + m * (gy - c * v[2 * i + 1]) + f_ext[2 * i + 1]
+        if keep_v:
+            v_force[2 * i] = v[2 * i]
+            v_force[2 * i + 1] = v[2 * i + 1]
 
 
 @njit(cache=True)
 def fem_bsr_energy(indptr, indices, blocks, x, X, out):
-    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``.
-
-    Arguments as in :func:`fem_bsr_forces` (flat ``(2 n,)`` positions).
-    """
+    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``,
+    from the whole block-CSR K (arguments as in :func:`fem_bsr_forces_parallel`)."""
     e = 0.0
     for i in range(len(indptr) - 1):
         fx, fy = _bsr_row(i, indptr, indices, blocks, x, X)
         e += fx * (x[2 * i] - X[2 * i]) + fy * (x[2 * i + 1] - X[2 * i + 1])
+    out[0] = 0.5 * e
+
+
+@njit(cache=True)
+def fem_sym_energy(indptr, indices, blocks, x, X, out):
+    """Elastic energy ``u . K u / 2`` (µJ/m) of the linear bodies, written to ``out[0]``,
+    from the upper block triangle (arguments as in :func:`fem_sym_forces`)."""
+    e = 0.0
+    n = len(indptr) - 1
+    for i in range(n):
+        uix = x[2 * i] - X[2 * i]
+        uiy = x[2 * i + 1] - X[2 * i + 1]
+        k0 = indptr[i]
+        k1 = indptr[i + 1]
+        if k1 == k0:
+            continue
+        # diagonal block once, off-diagonal blocks twice (K_ij and K_ji = K_ij^T)
+        ex = blocks[4 * k0] * uix + blocks[4 * k0 + 1] * uiy
+        ey = blocks[4 * k0 + 2] * uix + blocks[4 * k0 + 3] * uiy
+        fx = 0.0
+        fy = 0.0
+        for k in range(k0 + 1, k1):
+            j = indices[k]
+            ux = x[2 * j] - X[2 * j]
+            uy = x[2 * j + 1] - X[2 * j + 1]
+            fx += blocks[4 * k] * ux + blocks[4 * k + 1] * uy
+            fy += blocks[4 * k + 2] * ux + blocks[4 * k + 3] * uy
+        e += (ex + 2.0 * fx) * uix + (ey + 2.0 * fy) * uiy
     out[0] = 0.5 * e
 
 

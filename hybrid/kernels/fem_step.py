@@ -8,7 +8,8 @@ follow; tables are stored flat (``tab_off`` rows per table, times ``tab_t`` µs,
 import numpy as np
 from numba import njit
 
-__all__ = ["fem_kick", "fem_drift", "fem_impose", "fem_reactions", "fem_pressure", "table_value"]
+__all__ = ["fem_kick", "fem_kick_loads", "fem_drift", "fem_drift_loads", "fem_impose",
+           "fem_pressure", "table_value"]
 
 
 @njit(cache=True)
@@ -63,31 +64,6 @@ def fem_impose(dof, dof_table, tab_off, tab_t, tab_v, t, v):
     for k in range(len(dof)):
         val, _ = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
         vf[dof[k]] = val
-
-
-@njit(cache=True)
-def fem_reactions(dof, dof_table, dof_row, tab_off, tab_t, tab_v, t, mass, f, rows, reaction):
-    """Reactions of kinematic loads: ``R = sum (m a_imposed - f)`` over their DOFs.
-
-    Parameters
-    ----------
-    dof_row : (nd,) int64
-        Load row of each imposed DOF.
-    mass : (n,) float
-    f : (n, 2) float, N/m
-        Total force on every DOF except the load's own.
-    rows : (nk,) int64
-        Rows of the kinematic loads (zeroed first).
-    reaction : (n_loads, 2) float, N/m (rows of kinematic loads overwritten)
-    """
-    for k in range(len(rows)):
-        reaction[rows[k], 0] = 0.0
-        reaction[rows[k], 1] = 0.0
-    ff = f.reshape(-1)
-    for k in range(len(dof)):
-        _, s = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
-        d = dof[k]
-        reaction[dof_row[k], d % 2] += mass[d // 2] * s - ff[d]
 
 
 @njit(cache=True)
@@ -161,3 +137,91 @@ def fem_pressure(facets, facet_p, facet_row, facet_follow, period, x, X, f, reac
                 f[m, 1] += nm * fy
                 reaction[r, 0] += fx
                 reaction[r, 1] += fy
+
+
+@njit(cache=True)
+def fem_kick_loads(v, f, inv_mass_free, h, damp_m, v_force, has_damping, dof, dof_table,
+                   dof_row, tab_off, tab_t, tab_v, t, mass, kin_rows, p_nodes, f_p,
+                   reaction, work):
+    """One kick of a component with its loads and energy ledger, in one pass.
+
+    Free DOFs: ``v += h f / m``.  Imposed DOFs take their table's velocity at ``t``; the
+    reactions of kinematic loads are ``sum (m a_imposed - f)`` over their DOFs (``f``: the
+    total force on the DOF but the load's own, ``a_imposed`` the table's slope).  The ledger adds force times the mean of the velocities before
+    and after the kick (the exact kinetic-energy change of a velocity-Verlet kick): to
+    ``work[0]`` the pressure forces ``f_p`` on ``p_nodes`` and ``m dv - h f`` on imposed DOFs,
+    to ``work[1]`` the damping force ``c m v_force`` on every DOF when ``has_damping``.
+
+    Parameters
+    ----------
+    v : (n, 2) float, m/s (updated)
+    f : (n, 2) float, N/m
+        Total force on every node (imposed DOFs: without their load's own).
+    inv_mass_free : (n, 2) float
+        ``1/m`` on free DOFs, 0 on imposed ones.
+    h : float, µs
+    damp_m : (n,) float
+        ``c m`` of every node.
+    v_force : (n, 2) float, m/s
+        Velocity the damping force of ``f`` used.
+    has_damping : bool
+    dof, dof_table, dof_row : (nd,) int64
+        Imposed DOFs (``2 node + component``), their table and load row.
+    tab_off, tab_t, tab_v : velocity tables (see :func:`table_value`)
+    t : float, µs
+    mass : (n,) float
+    kin_rows : (nk,) int64
+        Rows of the kinematic loads (overwritten).
+    p_nodes : (npn,) int64
+        Nodes carrying pressure forces ``f_p (n, 2)`` N/m.
+    reaction : (n_loads, 2) float, N/m
+    work : (2,) float, µJ/m (added to)
+    """
+    wp = 0.0
+    for k in range(len(p_nodes)):
+        i = p_nodes[k]
+        wp += f_p[i, 0] * v[i, 0] + f_p[i, 1] * v[i, 1]
+    wd = 0.0
+    if has_damping:
+        for i in range(v.shape[0]):
+            cm = damp_m[i]
+            for c in range(2):
+                w = inv_mass_free[i, c]
+                if w != 0.0:
+                    v0 = v[i, c]
+                    v1 = v0 + h * f[i, c] * w
+                    v[i, c] = v1
+                    wd += cm * v_force[i, c] * (v0 + v1)
+    else:
+        fem_kick(v, f, inv_mass_free, h)
+    for k in range(len(kin_rows)):
+        reaction[kin_rows[k], 0] = 0.0
+        reaction[kin_rows[k], 1] = 0.0
+    vf = v.reshape(-1)
+    ff = f.reshape(-1)
+    vff = v_force.reshape(-1)
+    wi = 0.0
+    for k in range(len(dof)):
+        d = dof[k]
+        val, s = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
+        m = mass[d // 2]
+        fd = ff[d]
+        v0 = vf[d]
+        reaction[dof_row[k], d % 2] += m * s - fd
+        wi += (m * (val - v0) - h * fd) * (v0 + val)
+        if has_damping:
+            wd += damp_m[d // 2] * vff[d] * (v0 + val)
+        vf[d] = val
+    for k in range(len(p_nodes)):
+        i = p_nodes[k]
+        wp += f_p[i, 0] * v[i, 0] + f_p[i, 1] * v[i, 1]
+    work[0] += 0.5 * (h * wp + wi)
+    work[1] += 0.5 * h * wd
+
+
+@njit(cache=True)
+def fem_drift_loads(x, v, h, dof, dof_table, tab_off, tab_t, tab_v, t_mid):
+    """Imposed DOFs take their velocity at ``t_mid`` (µs), then ``x += h v`` (as
+    :func:`fem_impose` followed by :func:`fem_drift`)."""
+    fem_impose(dof, dof_table, tab_off, tab_t, tab_v, t_mid, v)
+    fem_drift(x, v, h)

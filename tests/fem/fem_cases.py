@@ -35,3 +35,33 @@ def lowest_omega(comp):
     d = 1 / np.sqrt(m)
     ev = np.linalg.eigvalsh(d[:, None] * K * d[None, :])
     return float(np.sqrt(ev[ev > 1e-8 * ev[-1]][0]))
+
+
+def kernel_run(steps=5):
+    """A few explicit steps of small P1, P2, Q1 and neo-Hookean bodies with damping, gravity,
+    a fixed edge, a velocity ramp and a pressure: every FEM kernel of a step runs.  Returns
+    the arrays to compare (positions, velocities, forces, reactions, ledger, energies,
+    nodal stresses).  Run in-process and under NUMBA_DISABLE_JIT=1 by test_fem_kernels.py."""
+    from hybrid.fem.solve import step
+
+    nh = dict(COBALT, model="neo-hookean", damping=0.05)
+    out = {}
+    for element in ("P1", "P2", "Q1"):
+        for mat in (dict(COBALT, damping=0.05), nh):
+            loads = [load(0, "bottom", "fix", ["x", "y"]),
+                     load(1, "top", "velocity_table", [[0.0, 0.0, -2.0], [0.01, 1.0, -2.0]]),
+                     load(2, "left", "pressure", 50.0)]
+            c = build([body([0, 0, 2, 1], 0.5, element)], loads, material=mat,
+                      gravity=(0.0, -1e8))
+            st = c.init_state()
+            dt = 0.5 * 2 / np.sqrt(c.omega2_bulk())
+            t = 0.0
+            c.compute_forces(st, t)
+            for _ in range(steps):
+                t = step(c, st, dt, t)
+            key = f"{element}_{mat['model']}"
+            for name in ("node_x", "node_v", "node_f", "load_reaction", "work"):
+                out[f"{key}_{name}"] = st[name].copy()
+            out[f"{key}_energies"] = np.array(c.energies(st))
+            out[f"{key}_stress"] = c.node_stress(st)
+    return out
