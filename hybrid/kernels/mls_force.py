@@ -52,7 +52,11 @@ def _stress(model, lam, mu, f00, f01, f10, f11):
     return s00, s01, s01, s11, W, f00 * f11 - f01 * f10
 
 
-@njit(cache=True, inline="always")
+#: fused multiply-add allowed in the force loops (deterministic on one machine; ~5 % faster)
+_FM = {"contract"}
+
+
+@njit(cache=True, inline="always", fastmath=_FM)
 def _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f):
     model = body_model[b]
     lam = body_lam[b]
@@ -92,7 +96,7 @@ def _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam
     return bad
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM)
 def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f, bad):
     """Add the internal forces -sum_g w_g P(F_g) grad phi_I to f (serial).
 
@@ -122,7 +126,7 @@ def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body
     bad[0] = n
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=_FM)
 def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f, bad):
     """`mls_internal_forces`, bodies in parallel (each body's sums stay in one thread: deterministic)."""
     nb = body_gp.shape[0] - 1

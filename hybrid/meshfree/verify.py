@@ -23,6 +23,8 @@ def hertz_case(h, E=2110.0, nu=0.3, R=10.0, a_target=1.0, width=16.0, depth=8.0,
     node side of the contact pairs: each is pressed on facets much shorter than the node
     spacing and carries the pressure at its own position.
     """
+    if 2.0 * (width + depth) >= 2.0 * np.pi * R:
+        raise ValueError("the block must have the smaller perimeter (its points are then the node side)")
     Es = E / (1.0 - nu * nu)
     P = np.pi * Es * a_target**2 / (4.0 * R)
     return {
@@ -56,6 +58,10 @@ def hertz_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
     dict with ``a, p_max, force`` and, against Hertz, ``a_ratio, p_ratio, force_ratio``.
     """
     si = scene.state.iface
+    mf = scene.model.component("meshfree")
+    lo = mf.point_offset
+    if not np.all((si["grp_pt"] >= lo) & (si["grp_pt"] < lo + mf.n_boundary)):
+        raise ValueError("the block's boundary points must be the node side of the contact")
     fn = si["g_fn"]
     on = fn > 0
     pts = si["grp_pt"][on]

@@ -28,4 +28,4 @@ def test_meshfree_hertz_half_width_and_peak_pressure():
 
 @pytest.mark.slow
 def test_meshfree_hertz_fine():
-    _check(hertz(0.1, width=24.0, depth=12.0, duration=0.3))  # a / h = 10
+    _check(hertz(0.1))  # a / h = 10, 13 041 nodes
