@@ -34,9 +34,7 @@ def node_reference(comp):
 def _interp(comp, a):
     """sum_j phi_j(X_I) a_j for every node I: (n, 2)."""
     own = np.repeat(np.arange(comp.n_nodes), np.diff(comp.n_ptr))
-    out = np.zeros((comp.n_nodes, a.shape[1]))
-    np.add.at(out, own, comp.n_phi[:, None] * a[comp.n_nbr])
-    return out
+    return np.column_stack([np.bincount(own, comp.n_phi * a[comp.n_nbr, c], comp.n_nodes) for c in range(a.shape[1])])
 
 
 def project_to_nodes(comp, values):
@@ -44,8 +42,7 @@ def project_to_nodes(comp, values):
     own = np.repeat(np.arange(len(comp.gp_w)), np.diff(comp.gp_ptr))
     wphi = comp.gp_phi * comp.gp_w[own]
     nbr = comp.gp_nbr.astype(np.int64)
-    num = np.zeros((comp.n_nodes, values.shape[1]))
-    np.add.at(num, nbr, wphi[:, None] * values[own])
+    num = np.column_stack([np.bincount(nbr, wphi * values[own, c], comp.n_nodes) for c in range(values.shape[1])])
     return num / comp.node_area[:, None]
 
 

@@ -10,8 +10,11 @@ def deformation_gradient(comp, u):
     own = np.repeat(np.arange(len(comp.gp_w)), np.diff(comp.gp_ptr))
     d = comp.gp_dphi.astype(np.float64)
     uj = u[comp.gp_nbr.astype(np.int64)]
-    F = np.zeros((len(comp.gp_w), 2, 2))
-    np.add.at(F, own, uj[:, :, None] * d[:, None, :])
+    n_g = len(comp.gp_w)
+    F = np.empty((n_g, 2, 2))
+    for a in range(2):
+        for b in range(2):
+            F[:, a, b] = np.bincount(own, uj[:, a] * d[:, b], n_g)
     F[:, 0, 0] += 1.0
     F[:, 1, 1] += 1.0
     return F
