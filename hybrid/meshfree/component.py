@@ -176,6 +176,8 @@ class MeshfreeComponent(Component):
         self.n_nbr = np.concatenate([p["n_nbr"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
         self.n_phi = cat("n_phi")
         self.gp_phi = cat("gp_phi")
+        # node under each boundary point (output: the interface's point damage onto nodes)
+        self.boundary_node = np.concatenate([p["b_node"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
         self.b_owner = np.repeat(np.arange(self._n_bnd), np.diff(self.b_ptr))
         self.boundary_body_local = np.repeat(np.arange(len(parts)), n_b)
         self.boundary_body = self.body_index[self.boundary_body_local] if len(parts) else np.zeros(0, np.int64)

@@ -43,7 +43,7 @@ def grain_tables(shape, spacing, options, period=None):
         ``nodes`` (n, 2) µm; ``area`` (n,) µm^2 (integral of phi_I: lumped-mass weights);
         ``gp_w`` (n_g,) µm^2; ``gp_ptr`` (n_g + 1,); ``gp_nbr`` (nnz,) int64; ``gp_dphi``
         (nnz, 2) 1/µm; ``gp_x`` (n_g, 2) µm; ``b_x`` (n_b, 2) µm; ``b_ptr``; ``b_nbr``;
-        ``b_phi``; ``segments`` (n_s, 2); ``b_length`` (n_b,) tributary length µm;
+        ``b_phi``; ``b_node`` (n_b,) the node each boundary point sits on; ``segments`` (n_s, 2); ``b_length`` (n_b,) tributary length µm;
         ``vc_before``, ``vc_after`` (µm) the integration-consistency error without / with
         the correction; ``radius`` (n,) µm; ``gp_phi`` (nnz,) phi at the Gauss points
         (output projection); ``n_ptr, n_nbr, n_phi`` phi of every node at every node's
@@ -104,6 +104,7 @@ def grain_tables(shape, spacing, options, period=None):
         "n_ptr": n_ptr,
         "n_nbr": n_nbr,
         "n_phi": n_phi,
+        "b_node": bpoint,
         "b_x": b_x,
         "b_ptr": b_ptr,
         "b_nbr": b_nbr,

@@ -72,3 +72,8 @@ def test_output_hdf5_nodes_written_through_run(tmp_path):
     right = np.isclose(X, 2.0)
     assert ux[right].mean() == pytest.approx(0.004, rel=0.05)
     assert np.abs(ux[X > 2.5]).max() < 1e-12
+
+
+def test_output_boundary_node_sits_under_each_boundary_point():
+    comp = grains([PENTAGON, {"kind": "rectangle", "bounds": [6.0, 0.0, 9.0, 2.0]}], 0.4)
+    assert np.array_equal(comp.node_X[comp.boundary_node], comp.b_x)
