@@ -62,7 +62,8 @@ def node_output(comp, st, fields):
     -----
     ``damage`` is zeros here: the grains themselves carry no damage variable; the damage of
     the cohesive bonds lives in the interface, which fills this field from its bonds
-    (``Interface.point_damage``). ``active`` is all True (no ejection yet).
+    (``Interface.point_damage`` of the boundary points, onto the nodes
+    ``comp.boundary_node``). ``active`` is all True (no ejection yet).
     """
     fields = list(fields)
     full = {}
