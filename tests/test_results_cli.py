@@ -107,3 +107,27 @@ def test_cases_run_briefly(path, tmp_path):
     case["run"]["output_interval"] = case["run"]["duration"] / 4
     res = hybrid.run(hybrid.load_case(case, base_dir=os.path.dirname(path)), out=tmp_path / "c.h5")
     assert res.stats["completed"]
+
+
+def test_results_node_damage_from_bonds(tmp_path):
+    """Bond damage reaches /nodes/<group>/damage of a deformable body."""
+    czm = {"law": "czm", "k0": 1e6, "p_lim": 800.0, "delta_res": 0.002}
+    case = {"run": {"duration": 0.004, "dt": 2e-6, "output_interval": 0.001},
+            "materials": {"co": {"model": "linear-elastic", "E": 211000.0, "nu": 0.3, "density": 8900.0},
+                          "r": {"model": "rigid", "density": 8900.0}},
+            "bodies": [{"name": "base", "group": "base", "model": "fem", "material": "co",
+                        "rectangle": [-2.0, -2.0, 6.0, 0.0], "node_spacing": 0.5},
+                       {"name": "grain", "group": "grains", "model": "rigid", "material": "r",
+                        "rectangle": [0.0, 0.0, 4.0, 1.0], "node_spacing": 0.25}],
+            "loads": [{"body": "base", "edge": "bottom", "fix": ["x", "y"]},
+                      {"body": "grain", "velocity": [0.0, 10.0]}],
+            "contacts": [dict(czm, between=["grains", "base"])],
+            "output": {"fields": ["displacement", "damage"]}}
+    hybrid.run(case, out=tmp_path / "d.h5")
+    with h5py.File(tmp_path / "d.h5") as f:
+        d = f["nodes/base/damage"][:]
+        assert d.shape[0] == f["time"].shape[0] and d.shape[1] == f["nodes/base/reference_position"].shape[0]
+        assert d[0].max() == 0.0
+        assert d[-1].max() == 1.0  # the grain was pulled off: its bonds broke
+        top = f["nodes/base/reference_position"][:, 1] > -1e-9
+        assert np.all(d[-1][~top] == 0.0)
