@@ -125,6 +125,7 @@ def main():
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullFormatter
 
     cases = [c for c in ("vibration", "hertz") if any(r["case"] == c for r in rows)]
     fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), squeeze=False)
@@ -138,6 +139,9 @@ def main():
             rr = [r for r in cr if r["model"] == model]
             wall = "wall_s_per_period" if cname == "vibration" else "wall_s"
             ax.loglog([r[wall] for r in rr], [max(r["rel_error"], 1e-6) for r in rr], "o-", label=model)
+        ax.xaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False))
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel(labels[cname][0])
         ax.set_ylabel(labels[cname][1])
         ax.set_title(labels[cname][2])
