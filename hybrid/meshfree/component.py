@@ -370,6 +370,12 @@ class MeshfreeComponent(Component):
 
         return node_output(self, st, fields)
 
+    def node_damage(self, point_damage):
+        """{group: (N,) float}: boundary-point damage (n_boundary,) on its node, 0 inside."""
+        from hybrid.meshfree.output import node_damage
+
+        return node_damage(self, point_damage)
+
     def set_parallel(self, on=True):
         """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""
         self._parallel = bool(on) and len(self.body_index) > 1

@@ -11,7 +11,7 @@ Mises stress is evaluated from the projected components (plane strain: sigma_zz 
 
 import numpy as np
 
-__all__ = ["node_reference", "node_output", "project_to_nodes", "FIELDS"]
+__all__ = ["node_reference", "node_output", "node_damage", "project_to_nodes", "FIELDS"]
 
 #: fields a meshfree component writes (``active`` always)
 FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
@@ -88,3 +88,16 @@ def node_output(comp, st, fields):
         d["active"] = np.ones(len(idx), dtype=bool)
         out[g] = d
     return out
+
+
+def node_damage(comp, point_damage):
+    """{group: (N,) float}: each boundary point's damage on the node under it, 0 inside.
+
+    Parameters
+    ----------
+    point_damage : (n_boundary,) float
+        Damage of the interface's bonds per boundary point of this component.
+    """
+    d = np.zeros(comp.n_nodes)
+    np.maximum.at(d, comp.boundary_node, np.asarray(point_damage, dtype=np.float64))
+    return {g: d[i] for g, i in _group_nodes(comp).items()}

@@ -77,3 +77,13 @@ def test_output_hdf5_nodes_written_through_run(tmp_path):
 def test_output_boundary_node_sits_under_each_boundary_point():
     comp = grains([PENTAGON, {"kind": "rectangle", "bounds": [6.0, 0.0, 9.0, 2.0]}], 0.4)
     assert np.array_equal(comp.node_X[comp.boundary_node], comp.b_x)
+
+
+def test_output_node_damage_from_boundary_points():
+    comp = grains([PENTAGON, {"kind": "rectangle", "bounds": [6.0, 0.0, 9.0, 2.0]}], 0.4)
+    pd = np.linspace(0.0, 1.0, comp.n_boundary)
+    d = comp.node_damage(pd)["grains"]
+    assert d.shape == (comp.n_nodes,)
+    assert np.array_equal(d[comp.boundary_node], pd)
+    inside = np.setdiff1d(np.arange(comp.n_nodes), comp.boundary_node)
+    assert (d[inside] == 0).all()
