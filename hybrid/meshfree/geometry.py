@@ -183,6 +183,31 @@ def interior_nodes(vertices, spacing, coarsening=1.0, period=None):
     return np.ascontiguousarray(p)
 
 
+def _stable_delaunay(pts, vertices, period):
+    """Delaunay simplices that do not depend on where the body is, or how it is turned.
+
+    The nodes of a lattice are co-circular four by four, and Delaunay then picks a diagonal
+    from the round-off of the absolute coordinates: a grain moved by 0.3 µm would get other
+    triangles, other Gauss points and another stiffness.  The points are triangulated in the
+    body's own frame instead (origin at the first contour vertex, x along its first edge; a
+    periodic body keeps the global axes, origin at its lower-left corner), rounded to 1e-9 of
+    the body size and sorted, so a shifted or rotated copy gives the same triangles.
+    """
+    v0 = vertices[0]
+    if period is None:
+        e = vertices[1] - vertices[0]
+        e = e / np.linalg.norm(e)
+        rot = np.array([[e[0], e[1]], [-e[1], e[0]]])
+    else:
+        v0 = vertices.min(axis=0)
+        rot = np.eye(2)
+    size = float(np.max(np.ptp(vertices, axis=0)))
+    q = np.round((pts - v0) @ rot.T / size, 9)
+    order = np.lexsort((q[:, 0], q[:, 1]))
+    t = Delaunay(q[order]).simplices.astype(np.int64)
+    return order[t]
+
+
 def triangulate(nodes, vertices, period=None):
     """Background triangulation of the body for quadrature.
 
@@ -205,8 +230,7 @@ def triangulate(nodes, vertices, period=None):
         pts = np.concatenate([nodes - [period, 0.0], nodes, nodes + [period, 0.0]])
         idx = np.tile(np.arange(n), 3)
         shift = np.repeat([-period, 0.0, period], n)
-    dl = Delaunay(pts)
-    t = dl.simplices.astype(np.int64)
+    t = _stable_delaunay(pts, vertices, period)
     c = pts[t].mean(axis=1)
     x0 = vertices[:, 0].min()
     if period is None:

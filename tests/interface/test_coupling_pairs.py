@@ -191,9 +191,8 @@ MLS_REASON = ("hybrid/meshfree/geometry.py triangulate: Delaunay of the regular 
 
 
 def _mls_params():
-    return [pytest.param(p, law, id=f"{p[0]}-{p[1]}-{law}",
-                         marks=[pytest.mark.xfail(strict=True, reason=MLS_REASON)] if "meshfree" in p else [])
-            for p in PAIRS for law in LAWS]
+    # MLS_REASON was fixed: the background triangulation is made in the body's own frame
+    return [pytest.param(p, law, id=f"{p[0]}-{p[1]}-{law}") for p in PAIRS for law in LAWS]
 
 
 @pytest.mark.parametrize("pair,law", _mls_params())
