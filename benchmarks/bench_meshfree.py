@@ -17,8 +17,8 @@ import numpy as np
 from hybrid.meshfree.quick import grains
 
 VARIANTS = {
+    "1 gp/tri, float64 (default)": {"gauss_points": 1},
     "3 gp/tri, float64": {"gauss_points": 3},
-    "1 gp/tri, float64": {"gauss_points": 1},
     "1 gp/tri, float32": {"gauss_points": 1, "table_dtype": "float32"},
     "1 gp/tri, f32, par": {"gauss_points": 1, "table_dtype": "float32", "_parallel": True},
 }

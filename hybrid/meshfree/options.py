@@ -7,7 +7,7 @@ __all__ = ["DEFAULTS", "meshfree_options"]
 #: default options of a meshfree body (docs/physics/meshfree.md gives the reasons)
 DEFAULTS = {
     "support_nodes": 8,  # N_s: support radius = distance to the N_s-th nearest node
-    "gauss_points": 3,  # per triangle of the background triangulation: 1, 3 or 6
+    "gauss_points": 1,  # per triangle of the background triangulation: 1, 3 or 6
     "coarsening": 1.0,  # largest interior spacing / node_spacing (1: uniform)
     "integration_correction": True,  # variationally consistent gradient correction
     "table_dtype": "float64",  # storage of grad phi at Gauss points: "float64" | "float32"
