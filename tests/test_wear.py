@@ -45,3 +45,27 @@ def test_wear_no_ejection_below_strength(tmp_path):
     with h5py.File(tmp_path / "w.h5") as f:
         assert f["wear/ejected"][-1] == 0
         assert abs(f["wear/h_w"][-1]) < 1e-3
+
+
+def test_wear_meshfree_grain_ejected():
+    """The same pulled grain as a meshfree body: ejected, frozen, its energy removed."""
+    case = _row_of_grains(pull=8000.0)
+    case["materials"]["cob"] = {"model": "neo-hookean", "E": 211000.0, "nu": 0.3, "density": 8900.0}
+    for b in case["bodies"][1:]:
+        b["model"] = "meshfree"
+        b["material"] = "cob"
+        b["node_spacing"] = 0.5
+    case["loads"] = [{"body": "g1", "edge": "bottom", "pressure": -4000.0}]  # pulls 8000 N/m down
+    case["run"]["duration"] = 0.03
+    res = hybrid.run(case)
+    from hybrid.integrate import energies
+
+    st = res.scene.state
+    assert st.wear["removed"].sum() == 1
+    assert st.ledger["removed"] > 0
+    mf = res.scene.model.component("meshfree")
+    cs = st.comp[res.scene.model.components.index(mf)]
+    k = int(np.flatnonzero(mf.body_index == 2)[0])  # g1 is global body 2
+    a, b = mf.body_node[k], mf.body_node[k + 1]
+    assert np.all(cs["node_v"][a:b] == 0.0) and not cs["free"][a:b].any()
+    assert abs(energies(res.scene.model, st)["error"]) < 0.05

@@ -212,6 +212,22 @@ class MeshfreeComponent(Component):
             "_fb": np.zeros((self._n_bnd, 2)),
         }
 
+    def deactivate(self, st, global_bodies):
+        """Freeze ejected grains (their nodes stop moving); returns the kinetic energy they
+        carry away (µJ/m).  Their elastic energy stays in the ledger's elastic term."""
+        lut = {int(g): k for k, g in enumerate(self.body_index)}
+        ks = [lut[int(g)] for g in global_bodies if int(g) in lut]
+        if "free" not in st:
+            st["free"] = self.free.copy()  # from now on the free mask is part of the state
+        e = 0.0
+        for k in ks:  # a handful of bodies, once each, at ejection
+            a, b = self.body_node[k], self.body_node[k + 1]
+            v = st["node_v"][a:b]
+            e += 0.5 * float(np.sum(self.node_m[a:b, None] * v * v))
+            v[:] = 0.0
+            st["free"][a:b] = False
+        return e
+
     def internal_forces(self, u, f, linear=False):
         """f += internal forces at displacement u (N/m); ``linear`` uses small strain for all."""
         model = np.ones_like(self.body_model) if linear else self.body_model
@@ -250,7 +266,7 @@ class MeshfreeComponent(Component):
         if len(ld["imp_node"]):
             tr = st["time"][0]
             mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], tr, st["load_reaction"])
-        mls_kick(self.node_inv_m, self.free, st["node_f"], h, st["node_v"])
+        mls_kick(self.node_inv_m, st.get("free", self.free), st["node_f"], h, st["node_v"])
 
     def drift(self, st, h, t):
         """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly.
@@ -282,7 +298,7 @@ class MeshfreeComponent(Component):
         if pres:
             xb0 = np.empty((self._n_bnd, 2))
             mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, u, xb0)
-        mls_drift(self.free, ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+        mls_drift(st.get("free", self.free), ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
         if grav:
             w[0] += float(self.gravity @ (self.node_m @ u - s0))
         if imp:
