@@ -1,6 +1,6 @@
 """The FEM component: every ``model = "fem"`` body of a scene in flat arrays.
 
-See docs/architecture.md for the protocol and docs/physics/fem.md for the modelling choices.
+See docs/architecture.md for the protocol and docs/physics.md (section 7.1) for the modelling choices.
 Nodes of all bodies are numbered body after body (``body_node_offset``), each body in
 reverse Cuthill-McKee order so the block-CSR product streams through memory.
 """

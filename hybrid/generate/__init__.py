@@ -1,6 +1,6 @@
 """Sample generators: ``[[generators]]`` tables that make many bodies at once.
 
-Two kinds (keys in docs/generators.md, modelling choices in docs/physics/generators.md):
+Two kinds (keys in docs/generators.md, modelling choices in docs/physics.md (section 7.4)):
 
 * ``"voronoi-matrix"``: a Voronoi polycrystal, periodic in x, with a target grain-size
   distribution, a flat top and a bottom of whole cells (:mod:`.voronoi_matrix`);

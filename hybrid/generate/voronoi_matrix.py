@@ -22,7 +22,7 @@ from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 __all__ = ["validate", "generate", "expand", "DEFAULT_CV", "DEFAULT_SIZE"]
 
 #: coefficient of variation of the grain diameters when the case gives none (the paper gives
-#: no spread for its lognormal; see docs/physics/generators.md)
+#: no spread for its lognormal; see docs/physics.md (section 7.4))
 DEFAULT_CV = 0.2
 DEFAULT_SIZE = {"distribution": "lognormal", "mean": 2.3, "cv": DEFAULT_CV}
 #: cleaning defaults: corners sharper than this are cut (degrees), edges shorter than this

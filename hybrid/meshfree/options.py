@@ -4,7 +4,7 @@ from hybrid.errors import CaseError
 
 __all__ = ["DEFAULTS", "meshfree_options"]
 
-#: default options of a meshfree body (docs/physics/meshfree.md gives the reasons)
+#: default options of a meshfree body (docs/physics.md, section 7.2, gives the reasons)
 DEFAULTS = {
     "support_nodes": 8,  # N_s: support radius = distance to the N_s-th nearest node
     "gauss_points": 1,  # per triangle of the background triangulation: 1, 3 or 6

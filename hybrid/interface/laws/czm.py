@@ -4,7 +4,7 @@ A bond joins a boundary node of one body to a segment of another.  Its state is 
 float64 history row (layout below); the law maps the current openings to tractions,
 updates the row in place and reports the energy its damage dissipated.  The functions
 take scalars and one row only, so the contact kernels call them from inside their own
-``@njit`` loops.  Every modelling choice is explained in ``docs/physics/czm.md``.
+``@njit`` loops.  Every modelling choice is explained in ``docs/physics.md`` (section 7.3).
 
 Units: openings µm, tractions and strengths MPa, k0 MPa/µm, dD_f 1/MPa; energies per unit
 boundary length MPa·µm (= N/m = J/m², a fracture energy): times a tributary length in µm
