@@ -147,6 +147,9 @@ class Interface:
         is_czm = np.zeros(g, bool)
         is_czm[ok] = self.law_is_czm[law[ok]]
         bonded = is_czm & (np.abs(gap) <= np.where(is_czm, self.czm_bond_gap[np.maximum(law, 0)], -1.0))
+        # one bond per node of the node side only (corner candidates of the other side are
+        # for contact): the law applied once along a bonded face
+        bonded &= self.body_rank[self.pt_body[st["grp_pt"]]] < self.body_rank[st["grp_body"]]
         from .laws.czm import HIST_SIZE
 
         m = int(bonded.sum())
@@ -211,6 +214,7 @@ class Interface:
         if n == 0 or len(self.seg) == 0:
             self.skin = 0.0
             self.body_rank = np.arange(nbod, dtype=np.int64)
+            self.pt_corner = np.zeros(n, bool)
             return
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
         d[:, 0] = min_image_np(d[:, 0], self.period)
@@ -224,6 +228,20 @@ class Interface:
         order = np.lexsort((np.arange(nbod), np.round(mean_len, 12), np.round(perim, 9)))
         self.body_rank = np.empty(nbod, np.int64)
         self.body_rank[order] = np.arange(nbod)
+        # sharp convex corners (the boundary turns left by more than 30 degrees)
+        prev = self.seg[self.seg_of_b, 0]
+        nxt = self.seg[self.seg_of_a, 1]
+        d1 = x - x[prev]
+        d2 = x[nxt] - x
+        d1[:, 0] = min_image_np(d1[:, 0], self.period)
+        d2[:, 0] = min_image_np(d2[:, 0], self.period)
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+        dot = np.einsum("ij,ij->i", d1, d2)
+        from ..kernels.contact import CORNER_COS
+
+        n1 = np.linalg.norm(d1, axis=1)
+        n2 = np.linalg.norm(d2, axis=1)
+        self.pt_corner = (cross > 0) & (dot < CORNER_COS * n1 * n2) & (self.seg_of_a >= 0) & (self.seg_of_b >= 0)
         self.skin = 0.5 * float(mean_len[np.isfinite(mean_len)].min())
         if self.has_bonds:  # every bonded pair must be a candidate at t = 0
             self.skin = max(self.skin, 1.5 * float(self.czm_bond_gap.max()))
@@ -266,7 +284,8 @@ class Interface:
         d[:, 0] = min_image_np(d[:, 0], self.period)
         lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
         cell = (self.skin + 0.5 * lmax) * 1.000001
-        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"], self.body_rank,
+        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
+                                             self.pt_corner, self.body_rank,
                                              self.pair_law, self.period, self.skin, cell,
                                              self.max_cells, cnt)
         ng = np.zeros(1, np.int64)
@@ -274,16 +293,22 @@ class Interface:
         nbod = len(self.body_group)
         new_key = gpt * nbod + gbody
         slip = np.zeros(len(gpt))
+        hist = np.zeros((len(gpt), 4))
         if "grp_key" in st and len(st["grp_key"]):
             old_key = st["grp_key"]
             pos = np.searchsorted(old_key, new_key)
             pos = np.minimum(pos, len(old_key) - 1)
             hit = old_key[pos] == new_key
             slip[hit] = st["g_slip"][pos[hit]]
+            hist[hit] = st["g_hist"][pos[hit]]
+            # a pair that leaves the list while in contact releases its tangential spring
+            lost = np.ones(len(old_key), bool)
+            lost[pos[hit]] = False
+            st["diss"][0] += float(st["g_hist"][lost, 3].sum())
         g = len(gpt)
         st.update({
             "cand_seg": cand_seg, "grp_start": start, "grp_pt": gpt, "grp_body": gbody,
-            "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip,
+            "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip, "g_hist": hist,
             "g_seg": np.full(g, -1, np.int64), "g_xi": np.zeros(g), "g_gap": np.zeros(g),
             "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_fn": np.zeros(g), "g_ft": np.zeros(g),
         })
@@ -317,7 +342,7 @@ class Interface:
                             self.pt_inv_mass, self.body_mass, st["grp_pt"], st["grp_body"], st["grp_skip"],
                             self.pair_law, self.law_kn, self.law_kt, self.law_mu, self.law_zeta,
                             st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], self.body_clen,
-                            st["g_slip"], st["g_fn"], st["g_ft"], st["f"], e)
+                            st["g_slip"], st["g_hist"], st["g_fn"], st["g_ft"], st["f"], e)
         st["energy"][0] = e[0]
         st["diss"][0] += e[1]
         st["diss"][1] += e[2]

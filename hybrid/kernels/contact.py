@@ -173,7 +173,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, can
 def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass, body_mass,
                         grp_pt, grp_body, grp_skip, pair_law, law_kn, law_kt, law_mu, law_zeta,
                         g_seg, g_xi, g_gap, g_len, g_n, body_clen,
-                        g_slip, g_fn, g_ft, f, energy):
+                        g_slip, g_hist, g_fn, g_ft, f, energy):
     """Mohr-Coulomb penalty forces of all groups for one step.
 
     Parameters
@@ -185,6 +185,8 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
     law_* : (n_laws,) float: k_n, k_t (MPa/µm), mu, damping ratio
     body_clen : (n_bodies,) float, scratch: contact length per body this step
     g_slip : (g,) float, elastic tangential slip (µm), history, updated
+    g_hist : (g, 4) float, history of the last step: penetration (µm), normal and tangential
+        tractions (MPa), tangential spring energy (µJ/m); for the dissipation of the next
     g_fn, g_ft : (g,) float, out: normal and tangential force of the group (N/m)
     f : (n, 2) float, accumulated forces on boundary points (N/m)
     energy : (3,) float: [0] stored (set), [1] friction dissipation, [2] damping
@@ -201,7 +203,14 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         g_ft[g] = 0.0
         s = g_seg[g]
         if s < 0 or g_gap[g] >= 0.0 or grp_skip[g]:
+            # contact open: the tangential spring unloads by slipping (its energy is
+            # dissipated by friction), the normal spring is empty
+            energy[1] += g_hist[g, 3]
             g_slip[g] = 0.0
+            g_hist[g, 0] = 0.0
+            g_hist[g, 1] = 0.0
+            g_hist[g, 2] = 0.0
+            g_hist[g, 3] = 0.0
             continue
         i = grp_pt[g]
         a = seg[s, 0]
@@ -224,7 +233,6 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         vt = vrx * tx + vry * ty
         pn = kn * pen
         zeta = law_zeta[law]
-        cd = 0.0
         if zeta > 0.0:
             # effective masses: a rigid body's mass is shared by contact length
             if pt_rigid[i]:
@@ -236,24 +244,31 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
             else:
                 ws = (1.0 - xi) * pt_inv_mass[a] + xi * pt_inv_mass[b]
             if wi + ws > 0.0:
-                cd = 2.0 * zeta * np.sqrt(kn * l / (wi + ws)) / l  # per unit length
-            pn -= cd * vn
+                pn -= 2.0 * zeta * np.sqrt(kn * l / (wi + ws)) / l * vn  # per unit length
         if pn < 0.0:
             pn = 0.0
-        elif cd > 0.0:
-            energy[2] += cd * vn * vn * l * dt
         # tangential spring with Coulomb cap
-        st = g_slip[g] + vt * dt
+        s_old = g_slip[g]
+        ds = vt * dt
+        st = s_old + ds
         pt = -kt * st
         cap = law_mu[law] * pn
         if abs(pt) > cap:
-            pt_c = cap if pt > 0.0 else -cap
-            s_new = -pt_c / kt
-            energy[1] += cap * abs(st - s_new) * l
-            pt = pt_c
-            st = s_new
+            pt = cap if pt > 0.0 else -cap
+            st = -pt / kt
         g_slip[g] = st
-        stored += 0.5 * kn * pen * pen * l + 0.5 * kt * st * st * l
+        # dissipation from the law's own increments over the step: the trapezoidal work of
+        # each traction on its relative displacement, minus the change of its spring energy
+        # (zero for an elastic spring; the damper, the no-tension clip and Coulomb sliding)
+        pen0 = g_hist[g, 0]
+        energy[2] += l * (0.5 * (g_hist[g, 1] + pn) * (pen - pen0) - 0.5 * kn * (pen * pen - pen0 * pen0))
+        energy[1] += l * (-0.5 * (g_hist[g, 2] + pt) * ds - 0.5 * kt * (st * st - s_old * s_old))
+        e_t = 0.5 * kt * st * st * l
+        g_hist[g, 0] = pen
+        g_hist[g, 1] = pn
+        g_hist[g, 2] = pt
+        g_hist[g, 3] = e_t
+        stored += 0.5 * kn * pen * pen * l + e_t
         fx = l * (pn * nx + pt * tx)
         fy = l * (pn * ny + pt * ty)
         f[i, 0] += fx

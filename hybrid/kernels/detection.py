@@ -53,12 +53,13 @@ def _point_segment(px, py, ax, ay, bx, by, period):
 
 
 @njit(cache=True)
-def build_candidates(x, seg, pt_body, pt_group, pt_active, body_rank, pair_law, period, skin, cell,
+def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, cell,
                      max_cells, out_count):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
 
-    A pair is kept only when the point's body ranks below the segment's body
-    (``body_rank``): one pass per body pair, the finer boundary against the coarser one.
+    A pair is kept when the point's body ranks below the segment's body (``body_rank``:
+    one pass per body pair, the smaller body's points against the larger one's segments),
+    or when the point is a sharp convex corner (``pt_corner``) of the larger body.
 
     Parameters
     ----------
@@ -66,6 +67,9 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, body_rank, pair_law, 
     seg : (s, 2) int64
     pt_body, pt_group : (n,) int64
     pt_active : (n,) bool, inactive points (ejected bodies) take no part
+    pt_corner : (n,) bool, sharp convex corners: tested against the other body's segments
+        whatever the ranks (so that a corner of the larger body pokes into a face of the
+        smaller one between its nodes no deeper than a node spacing allows)
     body_rank : (n_bodies,) int64
     pair_law : (g, g) int64, law index or -1
     period : float, µm (0: not periodic)
@@ -179,7 +183,7 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, body_rank, pair_law, 
                         if not pt_active[a]:
                             continue
                         bj = pt_body[a]
-                        if bj == bi or body_rank[bi] > body_rank[bj]:
+                        if bj == bi or (body_rank[bi] > body_rank[bj] and not pt_corner[i]):
                             continue
                         if pair_law[gi, pt_group[a]] < 0:
                             continue

@@ -112,3 +112,21 @@ def test_scene_runs_are_deterministic():
 def test_scene_overlap_at_t0_refused():
     with pytest.raises(hybrid.CaseError, match="overlap"):
         _pressed(0.5, 1.0, 1.0)
+
+
+def test_contact_sharp_corner_of_larger_body_between_nodes():
+    """The tip of a large wedge poking into a face of a smaller body between two of its
+    nodes is caught (corner points are tested both ways), with action = reaction."""
+    pen = 1e-3
+    case = rigid_case(
+        bodies=[
+            {"name": "block", "group": "debris", "rectangle": [0.0, 0.0, 2.0, 1.0], "node_spacing": 1.0},
+            {"name": "wedge", "group": "wall", "polygon": [[-10.0, -20.0], [11.0, -20.0], [0.5, pen]],
+             "node_spacing": 1.0, "fixed": True},
+        ],
+        contacts=[mc("debris", "wall")])
+    sc = hybrid.build_scene(case)
+    f = sc.state.comp[0]["f_if"]
+    assert f[0, 1] > 0.3 * 1e6 * pen  # pushed up by ~ k_n pen times the tip's tributary
+    np.testing.assert_allclose(f[0, :2], -f[1, :2], rtol=1e-12)
+    assert sc.model.interface.pt_corner.sum() == 4 + 3  # the block's and the wedge's vertices

@@ -123,7 +123,7 @@ ONSET_REASON = ("a penalty contact that closes inside a step does work 0.5 k pen
 # damage dissipation) were fixed in hybrid/kernels/bonds.py and the law; the impact onset
 # of a penalty contact is inherent to explicit penalty contact and stays
 _FAILING = {
-    (("rigid", "rigid"), "mohr-coulomb"): "onset", (("rigid", "meshfree"), "mohr-coulomb"): "onset",
+    (("rigid", "rigid"), "mohr-coulomb"): "onset",
 }
 ENERGY_XFAIL = set(_FAILING)
 BOND_LEN_REASON = ("hybrid/kernels/bonds.py recomputes the bond's tributary length from the "

@@ -10,7 +10,7 @@ from tests.helpers import mc
 
 def compaction_case(L=36.0, p=3.4):
     return {
-        "run": {"duration": 1.0, "dt_safety": 0.5, "periodic_x": L, "seed": 3},
+        "run": {"duration": 1.0, "dt_safety": 0.25, "periodic_x": L, "seed": 3},
         "materials": {"rock": {"model": "rigid", "density": 2700.0, "damping": 2.0}},
         "bodies": [
             {"name": "floor", "group": "wall", "model": "rigid", "material": "rock",
