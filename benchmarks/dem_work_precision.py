@@ -24,14 +24,18 @@ def main():
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     flat_impact(dt_safety=0.5)  # compile
     rows = []
+    def best(fn, **kw):  # the fastest of three runs: wall times of ms are noisy
+        runs = [fn(**kw) for _ in range(3)]
+        return min(runs, key=lambda r: r["wall_s"])
+
     for s in SAFETIES:
-        r = flat_impact(dt_safety=s)
+        r = best(flat_impact, dt_safety=s)
         rows.append({"case": "flat", "dt_safety": s, "steps": r["steps"], "wall_s": r["wall_s"],
                      "err_duration": abs(r["duration"] / r["duration_exact"] - 1),
                      "err_rebound": abs(r["rebound"] / r["v0"] - 1), "err_spin": np.nan,
                      "err_spin_disc_formula": np.nan,
                      "err_energy": r["ke_drift"]})
-        o = oblique_impact(60.0, 0.1, dt_safety=s)
+        o = best(oblique_impact, theta_deg=60.0, mu=0.1, dt_safety=s)
         rows.append({"case": "oblique-60deg", "dt_safety": s, "steps": o["steps"], "wall_s": o["wall_s"],
                      "err_duration": np.nan, "err_rebound": abs(o["et"] / o["et_exact"] - 1),
                      "err_spin": abs(o["spin"] / o["spin_exact_polygon"] - 1),
@@ -51,15 +55,18 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4.5), dpi=130)
-    for case, key, mk in (("flat", "err_duration", "o-"), ("flat", "err_rebound", "s-"),
-                          ("oblique-60deg", "err_rebound", "^-"), ("oblique-60deg", "err_spin", "v-")):
+    for case, key, mk, label in (("flat", "err_duration", "o-", "flat: contact duration"),
+                                 ("flat", "err_rebound", "s-", "flat: rebound speed"),
+                                 ("oblique-60deg", "err_spin", "v-", "oblique 60 deg: rebound spin"),
+                                 ("oblique-60deg", "err_rebound", "^-", "oblique 60 deg: tangential restitution")):
         sel = [r for r in rows if r["case"] == case]
         w = np.array([r["wall_s"] for r in sel])
         e = np.array([max(r[key], 1e-16) for r in sel])
-        ax.loglog(w, e, mk, label=f"{case}: {key[4:]}")
+        ax.loglog(w, e, mk, label=label)
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("relative error")
-    ax.set_title("Rigid DEM: error against run time (dt_safety 0.4 ... 0.0125)", fontsize=9)
+    ax.set_title("Rigid DEM: error against run time (dt_safety 0.4 ... 0.0125)\n"
+                 "(gross sliding: the restitution is exact to round-off; the spin error is the 64-gon's)", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
