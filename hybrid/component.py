@@ -6,7 +6,7 @@ model kind in flat arrays; the scene holds one component per kind that its case 
 
 import numpy as np
 
-__all__ = ["Component", "edge_nodes", "eval_table"]
+__all__ = ["Component", "edge_nodes", "eval_table", "table_arrays"]
 
 
 class Component:
@@ -93,9 +93,20 @@ class Component:
         return np.zeros((0, 2))
 
 
+def table_arrays(rows):
+    """``[[t, a, b], ...]`` rows as arrays ``(t (n,), values (n, 2))``; "free" (None) is NaN.
+
+    Convert once at set-up and pass the tuple to :func:`eval_table` in the step.
+    """
+    tt = np.array([r[0] for r in rows], float)
+    vals = np.array([[np.nan if c is None else c for c in r[1:]] for r in rows], float)
+    return tt, vals
+
+
 def eval_table(rows, t):
     """Piecewise-linear value of a ``[[t, a, b], ...]`` table at time ``t``.
 
+    ``rows`` may be the table itself or, faster, the ``(t, values)`` of :func:`table_arrays`.
     Components given as ``None`` ("free") return NaN.  Constant beyond the ends.
 
     Returns
@@ -103,8 +114,10 @@ def eval_table(rows, t):
     value : (2,) float
     slope : (2,) float, per µs
     """
-    tt = np.array([r[0] for r in rows], float)
-    vals = np.array([[np.nan if c is None else c for c in r[1:]] for r in rows], float)
+    if isinstance(rows, tuple):
+        tt, vals = rows
+    else:
+        tt, vals = table_arrays(rows)
     if len(tt) == 1 or t <= tt[0]:
         return vals[0].copy(), np.zeros(2)
     if t >= tt[-1]:

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..component import Component, eval_table
+from ..component import Component, eval_table, table_arrays
 from ..errors import CaseError
 from ..kernels.rigid import rigid_boundary_kinematics, rigid_drift, rigid_gather, rigid_kick
 from ..units import acceleration_to_internal, density_to_internal
@@ -150,6 +150,8 @@ class RigidComponent(Component):
             k = name_to_local[ld["body"]]
             kind = ld["kind"]
             entry = {"index": li, "body": k, "kind": kind, "value": ld["value"]}
+            if kind in ("velocity_table", "force_table"):
+                entry["table"] = table_arrays(ld["value"])  # converted once, read every step
             if kind in ("fix", "velocity", "velocity_table"):
                 if kind == "fix":
                     comps = [("xy".index(c)) for c in ld["value"]]
@@ -198,7 +200,7 @@ class RigidComponent(Component):
                 for d in ld["comps"]:
                     tgt[k, d] = ld["value"][d]
             elif ld["kind"] == "velocity_table":
-                val, _ = eval_table(ld["value"], t)
+                val, _ = eval_table(ld["table"], t)
                 for d in ld["comps"]:
                     tgt[k, d] = val[d]
         return tgt
@@ -220,7 +222,7 @@ class RigidComponent(Component):
             if ld["kind"] == "force":
                 fe[ld["body"], :2] += [0.0 if c is None else c for c in ld["value"]]
             elif ld["kind"] == "force_table":
-                val, _ = eval_table(ld["value"], t)
+                val, _ = eval_table(ld["table"], t)
                 fe[ld["body"], :2] += np.nan_to_num(val)
         np.multiply(st["u"], self.mass, out=st["f_damp"])
         st["f_damp"] *= -self.damping[:, None]
@@ -308,5 +310,5 @@ class RigidComponent(Component):
         out = self.load_reactions(st)
         for j, ld in enumerate(self.loads):
             if ld["kind"] == "force_table":
-                out[j] = np.nan_to_num(eval_table(ld["value"], t)[0])
+                out[j] = np.nan_to_num(eval_table(ld["table"], t)[0])
         return out
