@@ -161,7 +161,9 @@ def _opening_run(n_cycles, amp, dD_f, steps_per_ramp=400, dt=1e-4):
     fmax = 0.0
     for k in range(2 * n_cycles * steps_per_ramp):
         sc.step(dt=dt)
-        fmax = max(fmax, load_reactions(sc.model, sc.state)[0, 1])
+        # the bond's own traction: the load's reaction also carries the inertia of the block
+        # at each reversal of the imposed velocity
+        fmax = max(fmax, float(sc.state.iface["bond_pn"].max()))
         if (k + 1) % (2 * steps_per_ramp) == 0:
             D.append(sc.state.iface["bond_hist"][:, HIST_D].mean())
             peak.append(fmax)
