@@ -17,7 +17,7 @@ sys.path.insert(0, ".")
 from tests.verification.test_czm_deformable import damage_after_loading  # noqa: E402
 
 
-def main(prefix="czm_convergence"):
+def main(prefix="docs/figures/czm_convergence"):
     rows = []
     for s in (0.4, 0.2, 0.1, 0.05, 0.025):
         t0 = time.perf_counter()
