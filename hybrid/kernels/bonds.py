@@ -1,5 +1,7 @@
 """Cohesive bonds: the triangular CZM with fatigue between a node and a segment of another body.
 
+The bond's forces are the exact gradient of its energy (see ``bond_forces``).
+
 One bond per bonded boundary node (one pass, one D): the law applied once, so a bonded face
 of length L opened uniformly by d carries p(d) L.  Openings are measured from the bonded
 configuration: normal ``gap - gap0``, tangential ``(xi - xi0) * |segment|``.
@@ -65,12 +67,22 @@ def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0
         bond_len[k] = l
         nx = ty
         ny = -tx
-        fx = -l * (pn * nx + pt * tx)
-        fy = -l * (pn * ny + pt * ty)
-        f[i, 0] += fx
-        f[i, 1] += fy
-        f[a, 0] -= (1.0 - xi) * fx
-        f[a, 1] -= (1.0 - xi) * fy
-        f[b, 0] -= xi * fx
-        f[b, 1] -= xi * fy
+        # forces = minus the gradient of the bond energy l phi(open_n, open_t) with respect to
+        # the node and the segment ends: the normal part goes to the ends with the node's
+        # projection (1 - xi, xi); the tangential part with the bonded material point
+        # (1 - xi0, xi0), plus the couple l p_t gap / |segment| from the turning of the
+        # segment.  The bond is then exactly conservative on deformable bodies (energy error
+        # at round-off) and exerts no net moment (linear and angular momentum conserved).
+        fnx = -l * pn * nx
+        fny = -l * pn * ny
+        ftx = -l * pt * tx
+        fty = -l * pt * ty
+        xi0 = bond_xi0[k]
+        cpl = l * pt * gap / ln
+        f[i, 0] += fnx + ftx
+        f[i, 1] += fny + fty
+        f[a, 0] -= (1.0 - xi) * fnx + (1.0 - xi0) * ftx - cpl * nx
+        f[a, 1] -= (1.0 - xi) * fny + (1.0 - xi0) * fty - cpl * ny
+        f[b, 0] -= xi * fnx + xi0 * ftx + cpl * nx
+        f[b, 1] -= xi * fny + xi0 * fty + cpl * ny
     energy[0] = stored

@@ -43,16 +43,12 @@ def _cycle(case, check=None):
 
 
 def _tangential_moment(sc):
-    """sum over node-side points of gap * (force on the point . segment tangent)."""
+    """sum over node-side points in Mohr-Coulomb contact of gap * (force on the point .
+    segment tangent).  Intact bonds add nothing: their forces are the exact gradient of the
+    bond energy, which does not change under a rotation, so they exert no net moment."""
     st = sc.state.iface
     f = st["f"]
-    if "bond_pt" in st:
-        gap, t = bond_gaps(sc)
-        intact = st["bond_hist"][:, 5] == 0.0
-        i = st["bond_pt"][intact]
-        m_b = float(np.sum(gap[intact] * np.einsum("ij,ij->i", f[i], t[intact])))
-    else:
-        m_b = 0.0
+    m_b = 0.0
     act = (st["g_seg"] >= 0) & (st["g_fn"] != 0.0)
     n = st["g_n"][act]
     t = np.column_stack([-n[:, 1], n[:, 0]])
@@ -78,8 +74,9 @@ def test_coupling_forces_equal_and_opposite(pair, law):
 @pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("pair", PAIRS, ids=IDS)
 def test_coupling_moment_is_tangential_force_times_gap(pair, law):
-    """About any point the pair's moment is sum(gap * tangential force); with the rigid pair
-    slid without opening (gap 0) it vanishes."""
+    """About any point the pair's moment is sum(gap * tangential force) over Mohr-Coulomb
+    contacts (node-to-segment: the reaction acts on the segment, offset by the gap) and zero
+    for bonds (conservative: the couple gap * p_t is applied to the segment ends)."""
     worst = [0.0, 0.0, 0.0]
 
     def check(sc):
@@ -93,7 +90,8 @@ def test_coupling_moment_is_tangential_force_times_gap(pair, law):
 
     _cycle(_case(pair, law), check)
     assert worst[0] < 1e-9 and worst[1] < 1e-9
-    assert worst[2] > 0.0  # the moment is not trivially zero
+    if law == "mohr-coulomb":
+        assert worst[2] > 0.0  # the moment is not trivially zero
 
 
 @pytest.mark.parametrize("law", ("czm", "czm-fatigue"))
