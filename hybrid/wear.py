@@ -84,6 +84,15 @@ class WearProbe:
         self.seg_grain = np.isin(seg_body, self.grains)
         self.seg_partner = np.isin(seg_body, self.partners)
         self.seg_body = seg_body
+        # equivalent radius sqrt(A / pi) of every body, from its boundary at t = 0
+        x = _points(model, state)
+        a = x[iface.seg[:, 0]]
+        d = x[iface.seg[:, 1]] - a
+        if self.period:
+            d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
+        area = 0.5 * np.bincount(seg_body, weights=a[:, 0] * d[:, 1] - a[:, 1] * d[:, 0],
+                                 minlength=len(bg))
+        self.radius = np.sqrt(np.abs(area) / np.pi)
         spacing = np.median(np.linalg.norm(np.diff(_points(model, state)[iface.seg], axis=1)[:, 0], axis=1)) \
             if len(iface.seg) else 1.0
         self.step = 0.5 * spacing
@@ -164,14 +173,7 @@ class WearProbe:
         d = c - self.broke_at
         if self.period:
             d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
-        radius = None
-        if self.eject == "half-size":
-            counts = np.bincount(model.interface.pt_body, minlength=len(free))
-            radius = np.full(len(free), np.inf)
-            rig = model.component("rigid")
-            if rig is not None:
-                radius[rig.body_index] = np.sqrt(rig.area / np.pi)
-        limit = radius if radius is not None else self.eject
+        limit = self.radius if self.eject == "half-size" else self.eject
         go = free & (np.hypot(d[:, 0], d[:, 1]) >= limit)
         if np.any(go):
             self._eject(model, state, np.flatnonzero(go))

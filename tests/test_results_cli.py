@@ -48,10 +48,9 @@ def test_results_schema_v1(tmp_path):
         st = dict(f["stats"].attrs)
         assert st["completed"] and st["steps"] == res.stats["steps"] and st["dt"] > 0
         assert st["dt_critical"] > st["dt"] and st["wall_time_s"] > 0
-        # the contact force on the block, recorded by /bodies/block/force, integrates to 2 m v0
-        t = f["time"][:]
-        fy = f["bodies/block/force"][:, 1]
+        # the block rebounds: its velocity is reversed, and the wall pushed it up
         vy = f["bodies/block/velocity"][:, 1]
+        assert f["bodies/block/force"][:, 1].max() > 0
         assert vy[-1] == pytest.approx(-vy[0], rel=5e-3)
 
 

@@ -25,7 +25,7 @@ def _row_of_grains(pull=20000.0, eject=1.15):
 
 def test_wear_pulled_grain_is_ejected_and_counted(tmp_path):
     out = tmp_path / "w.h5"
-    res = hybrid.run(_row_of_grains(), out=out)
+    hybrid.run(_row_of_grains(), out=out)
     with h5py.File(out) as f:
         h_w, h_d, ej = f["wear/h_w"][:], f["wear/h_d"][:], f["wear/ejected"][:]
         removed = f["energy/removed"][:]
@@ -41,7 +41,7 @@ def test_wear_pulled_grain_is_ejected_and_counted(tmp_path):
 
 
 def test_wear_no_ejection_below_strength(tmp_path):
-    res = hybrid.run(_row_of_grains(pull=100.0), out=tmp_path / "w.h5")
+    hybrid.run(_row_of_grains(pull=100.0), out=tmp_path / "w.h5")
     with h5py.File(tmp_path / "w.h5") as f:
         assert f["wear/ejected"][-1] == 0
         assert abs(f["wear/h_w"][-1]) < 1e-3
@@ -69,3 +69,15 @@ def test_wear_meshfree_grain_ejected():
     a, b = mf.body_node[k], mf.body_node[k + 1]
     assert np.all(cs["node_v"][a:b] == 0.0) and not cs["free"][a:b].any()
     assert abs(energies(res.scene.model, st)["error"]) < 0.05
+
+
+def test_wear_half_size_eject_distance():
+    """eject_distance = "half-size": each grain travels its equivalent radius (sqrt(4/pi) um
+    for a 2 x 2 um grain) before it counts as ejected."""
+    case = _row_of_grains(eject="half-size")
+    res = hybrid.run(case)
+    assert res.scene.state.wear["removed"].sum() == 1
+    from hybrid.wear import WearProbe
+
+    probe = WearProbe(res.scene.model, hybrid.build_scene(case).state)
+    assert probe.radius[2] == pytest.approx(np.sqrt(4.0 / np.pi), rel=1e-9)

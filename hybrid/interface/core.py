@@ -15,7 +15,7 @@ import numpy as np
 
 from ..kernels.bonds import bond_forces
 from ..kernels.contact import candidate_groups, group_geometry, mohr_coulomb_forces
-from ..kernels.detection import build_candidates, max_displacement, min_image
+from ..kernels.detection import build_candidates, max_displacement
 
 __all__ = ["Interface"]
 

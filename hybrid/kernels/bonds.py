@@ -7,7 +7,6 @@ of length L opened uniformly by d carries p(d) L.  Openings are measured from th
 configuration: normal ``gap - gap0``, tangential ``(xi - xi0) * |segment|``.
 """
 
-import numpy as np
 from numba import njit
 
 from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy

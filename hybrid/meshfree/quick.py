@@ -4,7 +4,6 @@ The scene builder (`hybrid.scene`) does not use this module; it calls
 `MeshfreeComponent.build` with the case tables.
 """
 
-import numpy as np
 
 from hybrid.meshfree.component import MeshfreeComponent
 

@@ -10,7 +10,7 @@ interface's own arrays: the boundary forces ``st["f"]`` and positions ``st["x"]`
 import numpy as np
 import pytest
 
-from tests.verification.czm_cases import (InterfaceWork, body_sums, bond_gaps, build, pair_case,
+from tests.verification.czm_cases import (InterfaceWork, body_sums, build, pair_case,
                                           pair_moment, rotate_case)
 
 MODELS = ("rigid", "meshfree", "fem")

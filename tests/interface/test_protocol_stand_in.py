@@ -1,7 +1,6 @@
 """The interface couples any body that implements the protocol: a truss wheel stand-in."""
 
 import numpy as np
-import pytest
 
 import hybrid
 from hybrid.integrate import energies

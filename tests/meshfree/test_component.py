@@ -119,9 +119,7 @@ def test_component_pressure_balanced_by_fixed_edge():
     assert r[1] == pytest.approx([10.0 * d[1], -10.0 * d[0]], rel=1e-9, abs=1e-9)
     assert d[0] == pytest.approx(4.0, rel=3e-3)
     assert r[0, 1] == pytest.approx(-r[1, 1], rel=2e-3)
-    # uniaxial strain state: eps_yy = -p (1 + nu)(1 - 2 nu) / (E (1 - nu)) with free x... here
-    # x is fixed only on the left, so sigma_xx = 0: plane-strain uniaxial stress
-    E, nu = 2110.0, 0.3
+    # x is fixed only on the left, so sigma_xx = 0: plane-strain uniaxial stress sigma_yy = -p
     sig, _ = comp.gauss_stress(st)
     assert np.median(sig[:, 1]) == pytest.approx(-10.0, rel=2e-2)
 

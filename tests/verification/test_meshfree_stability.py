@@ -51,7 +51,6 @@ def test_mls_stability_contact_bound_single_point():
     k = np.zeros(comp.n_boundary)
     b = 5
     k[b] = 1e4
-    kc = np.zeros((2 * comp.n_nodes,) * 2)
     j = comp.b_nbr[comp.b_ptr[b]:comp.b_ptr[b + 1]]
     phi = comp.b_phi[comp.b_ptr[b]:comp.b_ptr[b + 1]]
     s = 1 / np.sqrt(comp.node_m[j])

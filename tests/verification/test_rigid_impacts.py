@@ -3,8 +3,6 @@
 import numpy as np
 import pytest
 
-import hybrid
-from hybrid.integrate import energies
 from hybrid.study.impacts import flat_impact, oblique_impact
 
 

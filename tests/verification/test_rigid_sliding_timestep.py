@@ -29,13 +29,9 @@ def test_sliding_block_stop_distance(N, mu, v0):
     s = sc.state
     m = sc.model.component("rigid").mass[1, 0]
     x0 = s.comp[0]["q"][1, 0]
-    prev = x0
     while s.comp[0]["u"][1, 0] > 0.0:
-        prev = s.comp[0]["q"][1, 0]
         sc.step()
         assert s.step < 100000
-    # stop between the last two positions: interpolate on the velocity
-    u_prev = None
     expected = m * v0 ** 2 / (2 * mu * N)
     assert s.comp[0]["q"][1, 0] - x0 == pytest.approx(expected, rel=0.02)
 
@@ -45,7 +41,6 @@ def _amplitude_growth(factor, mu):
     dt_c = sc.critical_dt()
     sc2 = _pressed_block(200.0, mu, dt=factor * dt_c)
     s = sc2.state
-    rig = sc2.model.component("rigid")
     # a small perturbation of the vertical velocity seeds every mode
     s.comp[0]["u"][1, 1] = 1e-4
     s.comp[0]["u"][1, 2] = 1e-6
