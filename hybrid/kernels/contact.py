@@ -48,6 +48,13 @@ def candidate_groups(cand_pt, cand_seg, seg, pt_body, out_n):
 
 
 @njit(cache=True, inline="always")
+def _turns(dot, e2):
+    """True when a segment of squared length e2 turns away from a unit tangent by more
+    than the corner angle (dot < CORNER_COS |e|, without a square root)."""
+    return dot < 0.0 or dot * dot < CORNER_COS * CORNER_COS * e2
+
+
+@njit(cache=True, inline="always")
 def segment_frame(x, seg, i, s, period):
     """End points, length, unit tangent of segment s, and parameter and signed gap of point i.
 
@@ -85,14 +92,14 @@ def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
         pm = seg[sp_m, 0]
         ex = min_image(x[a, 0] - x[pm, 0], period)
         ey = x[a, 1] - x[pm, 1]
-        if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
+        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             lo_lim = -xi * lseg
     sn_m = seg_of_a[b]
     if sn_m >= 0:
         qm = seg[sn_m, 1]
         ex = min_image(x[qm, 0] - x[b, 0], period)
         ey = x[qm, 1] - x[b, 1]
-        if (ex * tx + ey * ty) < CORNER_COS * np.sqrt(ex * ex + ey * ey):
+        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             hi_lim = (1.0 - xi) * lseg
     trib = 0.0
     sp = seg_of_b[i]
@@ -143,29 +150,30 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, can
             ry = x[i, 1] - x[a, 1]
             l2 = dx * dx + dy * dy
             xi = (rx * dx + ry * dy) / l2
+            # squared distances: no square root per candidate
             if projecting_only:
                 if xi < 0.0 or xi > 1.0:
                     continue
-                d = abs(rx * dy - ry * dx) / np.sqrt(l2)
+                cr = rx * dy - ry * dx
+                d2 = cr * cr / l2
             else:
                 xc = min(max(xi, 0.0), 1.0)
                 ex = rx - xc * dx
                 ey = ry - xc * dy
-                d = np.sqrt(ex * ex + ey * ey)
-            if d < bd:
-                bd = d
+                d2 = ex * ex + ey * ey
+            if d2 < bd:
+                bd = d2
                 best = s
                 bxi = xi
-                bgap = (rx * dy - ry * dx) / np.sqrt(l2)
         g_seg[g] = best
         if best < 0:
             g_gap[g] = np.inf
             continue
-        a, b, ln, tx, ty, _, _ = segment_frame(x, seg, i, best, period)
+        a, b, ln, tx, ty, _, gap = segment_frame(x, seg, i, best, period)
         g_n[g, 0] = ty
         g_n[g, 1] = -tx
         g_xi[g] = bxi
-        g_gap[g] = bgap
+        g_gap[g] = gap
         g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, bxi, ln, period)
 
 
