@@ -60,12 +60,15 @@ def bench_hybrid(n, steps):
     m, s = sc.model, sc.state
     for _ in range(20):  # warm-up (and JIT on the first size)
         step(m, s)
-    t0 = time.perf_counter()
-    checks = 0
-    for _ in range(steps):
-        step(m, s)
-        checks += len(s.iface["cand_seg"])
-    dt = (time.perf_counter() - t0) / steps
+    best = np.inf
+    for _ in range(3):  # the best of three blocks: small sizes are noisy on a shared machine
+        t0 = time.perf_counter()
+        checks = 0
+        for _ in range(steps):
+            step(m, s)
+            checks += len(s.iface["cand_seg"])
+        best = min(best, (time.perf_counter() - t0) / steps)
+    dt = best
     nb = len(m.body_names) - 2
     return {"n": nb, "points": m.interface.n_points, "step_s": dt, "body_steps": nb / dt,
             "checks": checks / steps / dt, "contacts": int(np.count_nonzero(s.iface["g_fn"]))}
@@ -92,10 +95,13 @@ def bench_pymunk(n, steps, radius=1.0, sides=8):
         space.add(body, shape)
     for _ in range(20):
         space.step(1e-3)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        space.step(1e-3)
-    dt = (time.perf_counter() - t0) / steps
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            space.step(1e-3)
+        best = min(best, (time.perf_counter() - t0) / steps)
+    dt = best
     return {"n": n, "step_s": dt, "body_steps": n / dt}
 
 
