@@ -293,7 +293,8 @@ class Interface:
         nbod = len(self.body_group)
         new_key = gpt * nbod + gbody
         slip = np.zeros(len(gpt))
-        hist = np.zeros((len(gpt), 4))
+        hist = np.zeros((len(gpt), 5))
+        hist[:, 4] = -1.0
         if "grp_key" in st and len(st["grp_key"]):
             old_key = st["grp_key"]
             pos = np.searchsorted(old_key, new_key)

@@ -193,8 +193,9 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
     law_* : (n_laws,) float: k_n, k_t (MPa/µm), mu, damping ratio
     body_clen : (n_bodies,) float, scratch: contact length per body this step
     g_slip : (g,) float, elastic tangential slip (µm), history, updated
-    g_hist : (g, 4) float, history of the last step: penetration (µm), normal and tangential
-        tractions (MPa), tangential spring energy (µJ/m); for the dissipation of the next
+    g_hist : (g, 5) float, history of the last step: penetration (µm), normal and tangential
+        tractions (MPa), tangential spring energy (µJ/m), contact segment; for the dissipation
+        of the next
     g_fn, g_ft : (g,) float, out: normal and tangential force of the group (N/m)
     f : (n, 2) float, accumulated forces on boundary points (N/m)
     energy : (3,) float: [0] stored (set), [1] friction dissipation, [2] damping
@@ -219,6 +220,7 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
             g_hist[g, 1] = 0.0
             g_hist[g, 2] = 0.0
             g_hist[g, 3] = 0.0
+            g_hist[g, 4] = -1.0
             continue
         i = grp_pt[g]
         a = seg[s, 0]
@@ -269,13 +271,19 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         # each traction on its relative displacement, minus the change of its spring energy
         # (zero for an elastic spring; the damper, the no-tension clip and Coulomb sliding)
         pen0 = g_hist[g, 0]
-        energy[2] += l * (0.5 * (g_hist[g, 1] + pn) * (pen - pen0) - 0.5 * kn * (pen * pen - pen0 * pen0))
+        if pen0 == 0.0 or g_hist[g, 4] == s:
+            energy[2] += l * (0.5 * (g_hist[g, 1] + pn) * (pen - pen0) - 0.5 * kn * (pen * pen - pen0 * pen0))
+        elif pn > 0.0:
+            # the contact moved to another segment: pen and pen0 are measured from different
+            # lines, so book the damper's own power instead
+            energy[2] += l * (kn * pen - pn) * vn * dt
         energy[1] += l * (-0.5 * (g_hist[g, 2] + pt) * ds - 0.5 * kt * (st * st - s_old * s_old))
         e_t = 0.5 * kt * st * st * l
         g_hist[g, 0] = pen
         g_hist[g, 1] = pn
         g_hist[g, 2] = pt
         g_hist[g, 3] = e_t
+        g_hist[g, 4] = s
         stored += 0.5 * kn * pen * pen * l + e_t
         fx = l * (pn * nx + pt * tx)
         fy = l * (pn * ny + pt * ty)
