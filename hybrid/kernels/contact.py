@@ -101,18 +101,33 @@ def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
         ey = x[qm, 1] - x[b, 1]
         if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             hi_lim = (1.0 - xi) * lseg
+    # each half-segment of i counts with its whole length (not its projection: the contact
+    # stays conservative when the bodies turn) if it runs within the corner angle of the
+    # contact tangent, and not at all if it turns away (the side of a corner)
+    # a tip (both halves turning away) keeps the projected lengths, so that it still pushes
     trib = 0.0
+    proj = 0.0
     sp = seg_of_b[i]
     if sp >= 0:
         p = seg[sp, 0]
-        o = 0.5 * (min_image(x[p, 0] - x[i, 0], period) * tx + (x[p, 1] - x[i, 1]) * ty)
-        trib += abs(min(max(o, lo_lim), hi_lim))
+        ex = min_image(x[p, 0] - x[i, 0], period)
+        ey = x[p, 1] - x[i, 1]
+        o = ex * tx + ey * ty
+        proj += abs(min(max(0.5 * o, lo_lim), hi_lim))
+        if not _turns(abs(o), ex * ex + ey * ey):
+            h = 0.5 * np.sqrt(ex * ex + ey * ey)
+            trib += abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
     sn = seg_of_a[i]
     if sn >= 0:
         q = seg[sn, 1]
-        o = 0.5 * (min_image(x[q, 0] - x[i, 0], period) * tx + (x[q, 1] - x[i, 1]) * ty)
-        trib += abs(min(max(o, lo_lim), hi_lim))
-    return trib
+        ex = min_image(x[q, 0] - x[i, 0], period)
+        ey = x[q, 1] - x[i, 1]
+        o = ex * tx + ey * ty
+        proj += abs(min(max(0.5 * o, lo_lim), hi_lim))
+        if not _turns(abs(o), ex * ex + ey * ey):
+            h = 0.5 * np.sqrt(ex * ex + ey * ey)
+            trib += abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
+    return trib if trib > 0.0 else proj
 
 
 @njit(cache=True)
