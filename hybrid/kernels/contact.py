@@ -78,6 +78,21 @@ def segment_frame(x, seg, i, s, period):
 
 
 @njit(cache=True, inline="always")
+def _half(x, i, j, tx, ty, lo_lim, hi_lim, period):
+    """Half of the segment i-j as seen along the contact tangent t, clipped to [lo, hi]:
+    (its full half-length if it runs within the corner angle of t, else 0; its projection)."""
+    ex = min_image(x[j, 0] - x[i, 0], period)
+    ey = x[j, 1] - x[i, 1]
+    o = ex * tx + ey * ty
+    proj = abs(min(max(0.5 * o, lo_lim), hi_lim))
+    full = 0.0
+    if not _turns(abs(o), ex * ex + ey * ey):
+        h = 0.5 * np.sqrt(ex * ex + ey * ey)
+        full = abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
+    return full, proj
+
+
+@njit(cache=True, inline="always")
 def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
     """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg).
 
@@ -109,24 +124,14 @@ def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
     proj = 0.0
     sp = seg_of_b[i]
     if sp >= 0:
-        p = seg[sp, 0]
-        ex = min_image(x[p, 0] - x[i, 0], period)
-        ey = x[p, 1] - x[i, 1]
-        o = ex * tx + ey * ty
-        proj += abs(min(max(0.5 * o, lo_lim), hi_lim))
-        if not _turns(abs(o), ex * ex + ey * ey):
-            h = 0.5 * np.sqrt(ex * ex + ey * ey)
-            trib += abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
+        t_, p_ = _half(x, i, seg[sp, 0], tx, ty, lo_lim, hi_lim, period)
+        trib += t_
+        proj += p_
     sn = seg_of_a[i]
     if sn >= 0:
-        q = seg[sn, 1]
-        ex = min_image(x[q, 0] - x[i, 0], period)
-        ey = x[q, 1] - x[i, 1]
-        o = ex * tx + ey * ty
-        proj += abs(min(max(0.5 * o, lo_lim), hi_lim))
-        if not _turns(abs(o), ex * ex + ey * ey):
-            h = 0.5 * np.sqrt(ex * ex + ey * ey)
-            trib += abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
+        t_, p_ = _half(x, i, seg[sn, 1], tx, ty, lo_lim, hi_lim, period)
+        trib += t_
+        proj += p_
     return trib if trib > 0.0 else proj
 
 
