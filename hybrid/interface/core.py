@@ -14,7 +14,7 @@ that no point moves more than ``skin / 4`` in one step.
 import numpy as np
 
 from ..kernels.bonds import bond_forces
-from ..kernels.contact import candidate_groups, group_geometry, mohr_coulomb_forces
+from ..kernels.contact import CLOSEST, CONTACT, PROJECTING, candidate_groups, group_geometry, mohr_coulomb_forces
 from ..kernels.detection import build_candidates, max_displacement
 
 __all__ = ["Interface"]
@@ -139,8 +139,9 @@ class Interface:
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
         if g:
-            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], st["grp_pt"],
-                           st["cand_seg"], self.period, True, seg_, xi, gap, ln, nrm)
+            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
+                           st["cand_seg"], self.period, PROJECTING, seg_, xi, gap, ln, nrm,
+                           np.zeros(g, bool))
         ok = seg_ >= 0
         law = np.full(g, -1, np.int64)
         law[ok] = self.pair_law[self.pt_group[st["grp_pt"][ok]], self.pt_group[self.seg[seg_[ok], 0]]]
@@ -215,10 +216,12 @@ class Interface:
             self.skin = 0.0
             self.body_rank = np.arange(nbod, dtype=np.int64)
             self.pt_corner = np.zeros(n, bool)
+            self.seg_half0 = np.zeros(len(self.seg))
             return
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
         d[:, 0] = min_image_np(d[:, 0], self.period)
         slen = np.linalg.norm(d, axis=1)
+        self.seg_half0 = 0.5 * slen  # the contact tributary's reference lengths
         sb = self.pt_body[self.seg[:, 0]]
         cnt = np.bincount(sb, minlength=nbod).astype(float)
         perim = np.bincount(sb, weights=slen, minlength=nbod)
@@ -283,18 +286,24 @@ class Interface:
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
         d[:, 0] = min_image_np(d[:, 0], self.period)
         lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
-        cell = (self.skin + 0.5 * lmax) * 1.000001
+        # a point in contact keeps its reach however deep it has gone (a contact in progress
+        # is never dropped by a rebuild)
+        depth = np.zeros(len(x))
+        if "g_hist" in st and len(st["g_hist"]):
+            np.maximum.at(depth, st["grp_pt"], st["g_hist"][:, 0])
+        cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * lmax) * 1.000001
         cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
                                              self.pt_corner, self.body_rank,
                                              self.pair_law, self.period, self.skin, cell,
-                                             self.max_cells, cnt)
+                                             self.max_cells, cnt, depth)
         ng = np.zeros(1, np.int64)
         start, gpt, gbody = candidate_groups(cand_pt, cand_seg, self.seg, self.pt_body, ng)
         nbod = len(self.body_group)
         new_key = gpt * nbod + gbody
         slip = np.zeros(len(gpt))
-        hist = np.zeros((len(gpt), 5))
+        hist = np.zeros((len(gpt), 7))
         hist[:, 4] = -1.0
+        hist[:, 6] = -1.0
         if "grp_key" in st and len(st["grp_key"]):
             old_key = st["grp_key"]
             pos = np.searchsorted(old_key, new_key)
@@ -311,7 +320,8 @@ class Interface:
             "cand_seg": cand_seg, "grp_start": start, "grp_pt": gpt, "grp_body": gbody,
             "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip, "g_hist": hist,
             "g_seg": np.full(g, -1, np.int64), "g_xi": np.zeros(g), "g_gap": np.zeros(g),
-            "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_fn": np.zeros(g), "g_ft": np.zeros(g),
+            "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_vtx": np.zeros(g, bool),
+            "g_fn": np.zeros(g), "g_ft": np.zeros(g),
         })
         self.body_clen = np.zeros(nbod)
         st["x_ref"][:] = x
@@ -335,14 +345,16 @@ class Interface:
         if not self.active or len(st["grp_pt"]) == 0:
             st["energy"][0] = 0.0
             return
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], st["grp_pt"],
-                       st["cand_seg"], self.period, True, st["g_seg"], st["g_xi"], st["g_gap"],
-                       st["g_len"], st["g_n"])
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
+                       st["cand_seg"], self.period, CONTACT, st["g_seg"], st["g_xi"], st["g_gap"],
+                       st["g_len"], st["g_n"], st["g_vtx"])
         e = np.zeros(3)
-        mohr_coulomb_forces(dt, st["x"], st["v"], self.seg, self.pt_body, self.pt_group, self.pt_rigid,
+        mohr_coulomb_forces(dt, st["x"], st["v"], self.seg, self.seg_of_a, self.seg_of_b, self.seg_half0,
+                            self.pt_weight, self.period, self.pt_body, self.pt_group, self.pt_rigid,
                             self.pt_inv_mass, self.body_mass, st["grp_pt"], st["grp_body"], st["grp_skip"],
                             self.pair_law, self.law_kn, self.law_kt, self.law_mu, self.law_zeta,
-                            st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], self.body_clen,
+                            st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], st["g_vtx"],
+                            self.body_clen,
                             st["g_slip"], st["g_hist"], st["g_fn"], st["g_ft"], st["f"], e)
         st["energy"][0] = e[0]
         st["diss"][0] += e[1]
@@ -375,8 +387,8 @@ class Interface:
             return rec
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, st["grp_start"], gpt,
-                       st["cand_seg"], self.period, False, seg_, xi, gap, ln, nrm)
+        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], gpt,
+                       st["cand_seg"], self.period, CLOSEST, seg_, xi, gap, ln, nrm, np.zeros(g, bool))
         x = st["x"]
         trib = ln  # projected tributary, as the force uses it
         a0 = self.seg[seg_, 0]

@@ -1,12 +1,14 @@
 """Node-to-segment Mohr-Coulomb contact over the candidate groups of the interface.
 
 A *group* is one (boundary point i of body A, body B) pair with its candidate segments of B.
-Each step the closest segment onto which i projects is the contact segment; if i lies
-behind it (negative gap), the penalty law acts.  The force on i is ``l (p_n n + p_t t)``,
-``l`` the tributary length of i projected on the segment, and its reaction goes to the
-segment's end points with the linear weights (1 - xi, xi): action equals reaction, and the
-moment of the pair is the tangential force times the gap.  Serial loops: the accumulation
-order is fixed, so results do not depend on the number of threads.
+Each step the closest segment onto which i projects is the contact segment (or, inside a
+reflex vertex's wedge, the vertex itself); if i lies inside the other body (negative gap),
+the penalty law acts.  The force on i is ``l (p_n n + p_t t)``, ``l`` the tributary length
+of i (``tributary``), and its reaction goes to the segment's end points with the linear
+weights (1 - xi, xi): action equals reaction, and the moment of the pair is the tangential
+force times the gap.  The couples of -0.5 k_n pen^2 grad l make the normal force the exact
+gradient of the stored 0.5 k_n l pen^2.  Serial loops: the accumulation order is fixed, so
+results do not depend on the number of threads.
 """
 
 import numpy as np
@@ -14,7 +16,7 @@ from numba import njit
 
 from .detection import min_image
 
-__all__ = ["group_geometry", "mohr_coulomb_forces", "candidate_groups", "segment_frame", "tributary", "CORNER_COS"]
+__all__ = ["group_geometry", "CLOSEST", "PROJECTING", "CONTACT", "mohr_coulomb_forces", "candidate_groups", "segment_frame", "tributary", "CORNER_COS"]
 
 #: the contact face ends where the other boundary turns by more than 30 degrees
 CORNER_COS = np.cos(np.radians(30.0))
@@ -77,28 +79,60 @@ def segment_frame(x, seg, i, s, period):
     return a, b, ln, tx, ty, xi, gap
 
 
+#: a half-segment of the node side counts fully when it runs within 20 degrees of the
+#: contact tangent, not at all beyond 40 (a smooth step between: the 30-degree corner rule
+#: made continuous, so that the tributary has a gradient)
+C_LO = np.cos(np.radians(40.0))
+C_HI = np.cos(np.radians(20.0))
+
+
 @njit(cache=True, inline="always")
-def _half(x, i, j, tx, ty, lo_lim, hi_lim, period):
-    """Half of the segment i-j as seen along the contact tangent t, clipped to [lo, hi]:
-    (its full half-length if it runs within the corner angle of t, else 0; its projection)."""
+def _weight(c):
+    """Smooth step of |cos| from 0 (c <= C_LO) to 1 (c >= C_HI), and its derivative."""
+    z = (c - C_LO) / (C_HI - C_LO)
+    if z <= 0.0:
+        return 0.0, 0.0
+    if z >= 1.0:
+        return 1.0, 0.0
+    return z * z * (3.0 - 2.0 * z), 6.0 * z * (1.0 - z) / (C_HI - C_LO)
+
+
+@njit(cache=True, inline="always")
+def _half(x, i, j, h0, tx, ty, lo_lim, hi_lim, period):
+    """Half of the segment i-j seen along the contact tangent t, clipped to [lo, hi].
+
+    Returns (ex, ey, ne, sg, c, full, proj, free): the segment vector i->j, its length, the
+    sign and the |cos| of its angle to t, its reference half-length h0 clipped, its projected
+    half clipped, and whether the projection is unclipped.
+    """
     ex = min_image(x[j, 0] - x[i, 0], period)
     ey = x[j, 1] - x[i, 1]
+    ne = np.sqrt(ex * ex + ey * ey)
     o = ex * tx + ey * ty
-    proj = abs(min(max(0.5 * o, lo_lim), hi_lim))
-    full = 0.0
-    if not _turns(abs(o), ex * ex + ey * ey):
-        h = 0.5 * np.sqrt(ex * ex + ey * ey)
-        full = abs(min(max(-h if o < 0.0 else h, lo_lim), hi_lim))
-    return full, proj
+    sg = 1.0 if o >= 0.0 else -1.0
+    pr = 0.5 * o
+    pc = min(max(pr, lo_lim), hi_lim)
+    full = abs(min(max(sg * h0, lo_lim), hi_lim))
+    return ex, ey, ne, sg, abs(o) / ne, full, abs(pc), pc == pr
 
 
-@njit(cache=True, inline="always")
-def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
-    """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg).
+@njit(cache=True)
+def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, out):
+    """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg), and
+    its gradient.
 
-    Half of each segment adjacent to i, projected on t, clipped at the ends of the contact
-    face where the other boundary turns by more than 30 degrees (so that a face of length L
-    carries exactly L whatever the two spacings).
+    Each half-segment of i counts with its reference length (``seg_half0``: a deformable
+    body's contact keeps its tributary as it strains) times a smooth weight w of its angle to
+    t (1 within 20 degrees, 0 beyond 40): a corner node of a square on a floor gets half a
+    spacing.  A tip, both of whose halves turn away, counts their projections on t (times
+    (1 - w1)(1 - w2)), so that it still pushes.  Lengths are clipped at the ends of the
+    contact face where the other boundary turns by more than 30 degrees (so that a face of
+    length L carries exactly L whatever the two spacings).
+
+    ``out`` (7,) receives l, then the derivatives of l with respect to the vector of the
+    half before i (i -> seg_of_b[i]'s start) and after i (i -> seg_of_a[i]'s end), and with
+    respect to the tangent t.  The contact force adds -0.5 k_n pen^2 grad l, so that it is
+    the exact gradient of 0.5 k_n l pen^2 when the bodies turn.
     """
     lo_lim = -np.inf
     hi_lim = np.inf
@@ -116,50 +150,107 @@ def tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, xi, lseg, period):
         ey = x[qm, 1] - x[b, 1]
         if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             hi_lim = (1.0 - xi) * lseg
-    # each half-segment of i counts with its whole length (not its projection: the contact
-    # stays conservative when the bodies turn) if it runs within the corner angle of the
-    # contact tangent, and not at all if it turns away (the side of a corner)
-    # a tip (both halves turning away) keeps the projected lengths, so that it still pushes
-    trib = 0.0
-    proj = 0.0
+    for k in range(7):
+        out[k] = 0.0
     sp = seg_of_b[i]
-    if sp >= 0:
-        t_, p_ = _half(x, i, seg[sp, 0], tx, ty, lo_lim, hi_lim, period)
-        trib += t_
-        proj += p_
     sn = seg_of_a[i]
+    e1x = e1y = n1 = s1 = c1 = f1 = p1 = w1 = d1 = 0.0
+    e2x = e2y = n2 = s2 = c2 = f2 = p2 = w2 = d2 = 0.0
+    u1 = u2 = False
+    if sp >= 0:
+        e1x, e1y, n1, s1, c1, f1, p1, u1 = _half(x, i, seg[sp, 0], seg_half0[sp], tx, ty, lo_lim, hi_lim, period)
+        w1, d1 = _weight(c1)
     if sn >= 0:
-        t_, p_ = _half(x, i, seg[sn, 1], tx, ty, lo_lim, hi_lim, period)
-        trib += t_
-        proj += p_
-    return trib if trib > 0.0 else proj
+        e2x, e2y, n2, s2, c2, f2, p2, u2 = _half(x, i, seg[sn, 1], seg_half0[sn], tx, ty, lo_lim, hi_lim, period)
+        w2, d2 = _weight(c2)
+    tip = (1.0 - w1) * (1.0 - w2)
+    out[0] = f1 * w1 + f2 * w2 + tip * (p1 + p2)
+    # dl/dc of each half, then the chain to the half's vector e and to t:
+    # c = sg (e . t) / |e|: dc/de = sg (t - c sg u) / |e|, dc/dt = sg u;
+    # p = 0.5 sg (e . t) (unclipped): dp/de = 0.5 sg t, dp/dt = 0.5 sg e
+    g1 = (f1 - (1.0 - w2) * (p1 + p2)) * d1
+    g2 = (f2 - (1.0 - w1) * (p1 + p2)) * d2
+    if sp >= 0:
+        ux = e1x / n1
+        uy = e1y / n1
+        o = s1 * c1
+        out[1] = g1 * s1 * (tx - o * ux) / n1
+        out[2] = g1 * s1 * (ty - o * uy) / n1
+        out[5] += g1 * s1 * ux
+        out[6] += g1 * s1 * uy
+        if u1:
+            out[1] += tip * 0.5 * s1 * tx
+            out[2] += tip * 0.5 * s1 * ty
+            out[5] += tip * 0.5 * s1 * e1x
+            out[6] += tip * 0.5 * s1 * e1y
+    if sn >= 0:
+        ux = e2x / n2
+        uy = e2y / n2
+        o = s2 * c2
+        out[3] = g2 * s2 * (tx - o * ux) / n2
+        out[4] = g2 * s2 * (ty - o * uy) / n2
+        out[5] += g2 * s2 * ux
+        out[6] += g2 * s2 * uy
+        if u2:
+            out[3] += tip * 0.5 * s2 * tx
+            out[4] += tip * 0.5 * s2 * ty
+            out[5] += tip * 0.5 * s2 * e2x
+            out[6] += tip * 0.5 * s2 * e2y
+    return out[0]
+
+
+@njit(cache=True, inline="always")
+def _signed_gap(x, seg, s, i, period):
+    """Signed distance (µm) of point i from the line of segment s (> 0 outside)."""
+    a = seg[s, 0]
+    b = seg[s, 1]
+    dx = min_image(x[b, 0] - x[a, 0], period)
+    dy = x[b, 1] - x[a, 1]
+    rx = min_image(x[i, 0] - x[a, 0], period)
+    ry = x[i, 1] - x[a, 1]
+    return (rx * dy - ry * dx) / np.sqrt(dx * dx + dy * dy)
+
+
+#: group_geometry modes
+CLOSEST, PROJECTING, CONTACT = 0, 1, 2
 
 
 @njit(cache=True)
-def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, cand_seg, period,
-                   projecting_only, g_seg, g_xi, g_gap, g_len, g_n):
+def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg,
+                   period, mode, g_seg, g_xi, g_gap, g_len, g_n, g_vtx):
     """Contact geometry of every group: closest segment, parameter, gap, tributary length.
 
     Parameters
     ----------
     pt_weight : (n,) float, the body's consistent tributary length of a point divided by the
         half-sum of its adjacent segments (1 but for P2 elements: 2/3 at corners, 4/3 mid-side)
-    projecting_only : bool
-        True: only segments onto which the point projects (0 <= xi <= 1) qualify, and a
-        group without one gets ``g_seg = -1``.  False (time-step estimate): the closest
+    seg_half0 : (s,) float, half the length of each segment at set-up (µm)
+    mode : int
+        ``PROJECTING`` (bonds): only segments onto which the point projects (0 <= xi <= 1)
+        qualify, the closest of them by distance to its line; a group without one gets
+        ``g_seg = -1``.  ``CONTACT``: the same, but a point whose closest boundary feature
+        is a vertex lies inside the other body only if it is behind the lines of both
+        segments at that vertex; otherwise it is outside and the group is open.  (Behind the
+        line of a segment it projects onto is not inside: near a sharp tip the band behind
+        one side reaches beyond the other.)  ``CLOSEST`` (time-step estimate): the closest
         segment by distance.
     g_seg : (g,) int64, out
     g_xi, g_gap, g_len : (g,) float, out: parameter on the segment, signed gap (µm, < 0
         penetration), tributary length of the point projected on the segment (µm)
     g_n : (g, 2) float, out: outward unit normal of the segment
+    g_vtx : (g,) bool, out: the contact is with a vertex (the end of g_seg at g_xi = 0 or 1)
     """
     ng = grp_pt.shape[0]
+    scratch = np.empty(7)
     for g in range(ng):
         i = grp_pt[g]
+        g_vtx[g] = False
         best = -1
         bd = np.inf
         bxi = 0.0
-        bgap = 0.0
+        cbest = -1
+        cbd = np.inf
+        cxi = 0.0
         for c in range(grp_start[g], grp_start[g + 1]):
             s = cand_seg[c]
             a = seg[s, 0]
@@ -171,20 +262,59 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, can
             l2 = dx * dx + dy * dy
             xi = (rx * dx + ry * dy) / l2
             # squared distances: no square root per candidate
-            if projecting_only:
-                if xi < 0.0 or xi > 1.0:
-                    continue
-                cr = rx * dy - ry * dx
-                d2 = cr * cr / l2
-            else:
+            if mode != PROJECTING:
                 xc = min(max(xi, 0.0), 1.0)
                 ex = rx - xc * dx
                 ey = ry - xc * dy
-                d2 = ex * ex + ey * ey
+                d2c = ex * ex + ey * ey
+                if d2c < cbd:
+                    cbd = d2c
+                    cbest = s
+                    cxi = xi
+                if mode == CLOSEST:
+                    continue
+            if xi < 0.0 or xi > 1.0:
+                continue
+            cr = rx * dy - ry * dx
+            d2 = cr * cr / l2
             if d2 < bd:
                 bd = d2
                 best = s
                 bxi = xi
+        if mode == CLOSEST:
+            best = cbest
+            bxi = cxi
+        elif mode == CONTACT and cbest >= 0 and (cxi < 0.0 or cxi > 1.0):
+            # the closest boundary feature is a vertex: inside only behind both its lines
+            # (a reflex vertex, whose wedge no segment projects onto: the contact is with the
+            # vertex itself, so the gap is the distance to the boundary everywhere); outside
+            # otherwise (a convex vertex, whatever a longer band behind one side says)
+            if cxi > 1.0:
+                vtx = seg[cbest, 1]
+                nb = seg_of_a[vtx]
+            else:
+                vtx = seg[cbest, 0]
+                nb = seg_of_b[vtx]
+            inside = _signed_gap(x, seg, cbest, i, period) < 0.0 and (
+                nb < 0 or _signed_gap(x, seg, nb, i, period) < 0.0)
+            best = -1
+            if inside and cbd > 0.0:
+                dist = np.sqrt(cbd)
+                nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
+                ny = (x[vtx, 1] - x[i, 1]) / dist
+                g_seg[g] = cbest
+                g_vtx[g] = True
+                g_n[g, 0] = nx
+                g_n[g, 1] = ny
+                xv = 1.0 if cxi > 1.0 else 0.0
+                g_xi[g] = xv
+                g_gap[g] = -dist
+                a = seg[cbest, 0]
+                b = seg[cbest, 1]
+                ln = np.sqrt(min_image(x[b, 0] - x[a, 0], period) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
+                g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, -ny, nx, xv,
+                                                    ln, period, scratch)
+                continue
         g_seg[g] = best
         if best < 0:
             g_gap[g] = np.inf
@@ -194,13 +324,29 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, grp_start, grp_pt, can
         g_n[g, 1] = -tx
         g_xi[g] = bxi
         g_gap[g] = gap
-        g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, i, a, b, tx, ty, bxi, ln, period)
+        g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
+                                            scratch)
+
+
+@njit(cache=True, inline="always")
+def _onset_scale(gap0, pen):
+    """Factor on the penalty force of a contact that closed inside the last step.
+
+    The point crossed the face at the fraction so = gap0 / (gap0 + pen) of the step.  The
+    trapezoidal work of the force over that step, 0.5 F (gap0 + pen), exceeds the spring's
+    0.5 F pen by 0.5 F gap0: an energy error of order (omega dt)^2 per impact that does not
+    average out.  Lowering the force of this one step by 0.5 F so takes that work back over
+    this step and the next (to first order in the change of the approach speed).  A contact
+    that opens inside a step gets the mirror image, a pull of 0.5 F so on the open pair.
+    """
+    return 1.0 - 0.5 * gap0 / (gap0 + pen)
 
 
 @njit(cache=True)
-def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass, body_mass,
+def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight, period,
+                        pt_body, pt_group, pt_rigid, pt_inv_mass, body_mass,
                         grp_pt, grp_body, grp_skip, pair_law, law_kn, law_kt, law_mu, law_zeta,
-                        g_seg, g_xi, g_gap, g_len, g_n, body_clen,
+                        g_seg, g_xi, g_gap, g_len, g_n, g_vtx, body_clen,
                         g_slip, g_hist, g_fn, g_ft, f, energy):
     """Mohr-Coulomb penalty forces of all groups for one step.
 
@@ -208,20 +354,24 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
     ----------
     dt : float, µs (the step: slip increments are v_t dt)
     x, v : (n, 2) float, boundary points, µm and m/s
+    seg_of_a, seg_of_b, seg_half0, pt_weight, period : as for ``group_geometry`` (the
+        gradient of the tributary length)
     pt_rigid : (n,) bool; pt_inv_mass : (n,) float; body_mass : (n_bodies,) float
     grp_skip : (g,) bool, groups carried by an intact cohesive bond
     law_* : (n_laws,) float: k_n, k_t (MPa/µm), mu, damping ratio
     body_clen : (n_bodies,) float, scratch: contact length per body this step
     g_slip : (g,) float, elastic tangential slip (µm), history, updated
-    g_hist : (g, 5) float, history of the last step: penetration (µm), normal and tangential
-        tractions (MPa), tangential spring energy (µJ/m), contact segment; for the dissipation
-        of the next
+    g_hist : (g, 7) float, history of the last step: penetration (µm), normal and tangential
+        tractions (MPa), tangential spring energy (µJ/m), contact segment, tributary length
+        (µm), gap of an open contact (µm, -1 unknown); for the dissipation and the onset and
+        release corrections of the next
     g_fn, g_ft : (g,) float, out: normal and tangential force of the group (N/m)
     f : (n, 2) float, accumulated forces on boundary points (N/m)
     energy : (3,) float: [0] stored (set), [1] friction dissipation, [2] damping
         dissipation (accumulated), µJ/m
     """
     ng = grp_pt.shape[0]
+    scratch = np.empty(7)
     for g in range(ng):
         if g_seg[g] >= 0 and g_gap[g] < 0.0 and not grp_skip[g]:
             body_clen[pt_body[grp_pt[g]]] += g_len[g]
@@ -231,26 +381,53 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         g_fn[g] = 0.0
         g_ft[g] = 0.0
         s = g_seg[g]
-        if s < 0 or g_gap[g] >= 0.0 or grp_skip[g]:
+        i = grp_pt[g]
+        if s < 0 or g_gap[g] >= 0.0 or grp_skip[g] or g_len[g] <= 0.0:
             # contact open: the tangential spring unloads by slipping (its energy is
             # dissipated by friction), the normal spring is empty
-            energy[1] += g_hist[g, 3]
+            pen0 = g_hist[g, 0]
+            seen = s >= 0 and not grp_skip[g] and g_gap[g] >= 0.0
+            if pen0 > 0.0 and seen:
+                # opened inside this step, at gap g_gap: the laws' own increments up to the
+                # opening (the normal traction's path from pen0 to 0: damper and clip; the
+                # tangential spring's trapezoidal work of the step), and the release
+                # correction of the penalty force (see _onset_scale)
+                a = seg[s, 0]
+                b = seg[s, 1]
+                law = pair_law[pt_group[i], pt_group[a]]
+                l0 = g_hist[g, 5]
+                xi = g_xi[g]
+                nx = g_n[g, 0]
+                ny = g_n[g, 1]
+                vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
+                vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
+                vt = -vrx * ny + vry * nx
+                energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * g_hist[g, 1] * pen0)
+                energy[1] += g_hist[g, 3] - 0.5 * l0 * g_hist[g, 2] * vt * dt
+                c = -0.5 * l0 * g_hist[g, 1] * g_gap[g] / (g_gap[g] + pen0)
+                f[i, 0] += c * nx
+                f[i, 1] += c * ny
+                f[a, 0] -= (1.0 - xi) * c * nx
+                f[a, 1] -= (1.0 - xi) * c * ny
+                f[b, 0] -= xi * c * nx
+                f[b, 1] -= xi * c * ny
+            else:
+                energy[1] += g_hist[g, 3]
             g_slip[g] = 0.0
             g_hist[g, 0] = 0.0
             g_hist[g, 1] = 0.0
             g_hist[g, 2] = 0.0
             g_hist[g, 3] = 0.0
             g_hist[g, 4] = -1.0
+            g_hist[g, 5] = 0.0
+            g_hist[g, 6] = g_gap[g] if seen else -1.0
             continue
-        i = grp_pt[g]
         a = seg[s, 0]
         b = seg[s, 1]
         law = pair_law[pt_group[i], pt_group[a]]
         kn = law_kn[law]
         kt = law_kt[law]
         l = g_len[g]
-        if l <= 0.0:
-            continue
         pen = -g_gap[g]
         xi = g_xi[g]
         nx = g_n[g, 0]
@@ -291,6 +468,7 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         # each traction on its relative displacement, minus the change of its spring energy
         # (zero for an elastic spring; the damper, the no-tension clip and Coulomb sliding)
         pen0 = g_hist[g, 0]
+        gap0 = g_hist[g, 6]
         if pen0 == 0.0 or g_hist[g, 4] == s:
             energy[2] += l * (0.5 * (g_hist[g, 1] + pn) * (pen - pen0) - 0.5 * kn * (pen * pen - pen0 * pen0))
         elif pn > 0.0:
@@ -304,17 +482,66 @@ def mohr_coulomb_forces(dt, x, v, seg, pt_body, pt_group, pt_rigid, pt_inv_mass,
         g_hist[g, 2] = pt
         g_hist[g, 3] = e_t
         g_hist[g, 4] = s
+        g_hist[g, 5] = l
+        g_hist[g, 6] = -1.0
         stored += 0.5 * kn * pen * pen * l + e_t
-        fx = l * (pn * nx + pt * tx)
-        fy = l * (pn * ny + pt * ty)
+        # a contact that closed inside this step pushes with the onset correction
+        pa = pn
+        if pen0 == 0.0 and gap0 > 0.0:
+            pa = pn * _onset_scale(gap0, pen)
+        fx = l * (pa * nx + pt * tx)
+        fy = l * (pa * ny + pt * ty)
         f[i, 0] += fx
         f[i, 1] += fy
         f[a, 0] -= (1.0 - xi) * fx
         f[a, 1] -= (1.0 - xi) * fy
         f[b, 0] -= xi * fx
         f[b, 1] -= xi * fy
-        g_fn[g] = pn * l
+        g_fn[g] = pa * l
         g_ft[g] = pt * l
+        # the tributary's share of the gradient of 0.5 k_n l pen^2: couples on the node's
+        # two half-segments and on the contact tangent (net force and net moment zero)
+        q = 0.5 * kn * pen * pen * pt_weight[i]
+        lx = min_image(x[b, 0] - x[a, 0], period)
+        ly = x[b, 1] - x[a, 1]
+        lseg = np.sqrt(lx * lx + ly * ly)
+        tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, scratch)
+        sp = seg_of_b[i]
+        if sp >= 0:
+            j = seg[sp, 0]
+            f[j, 0] -= q * scratch[1]
+            f[j, 1] -= q * scratch[2]
+            f[i, 0] += q * scratch[1]
+            f[i, 1] += q * scratch[2]
+        sn = seg_of_a[i]
+        if sn >= 0:
+            j = seg[sn, 1]
+            f[j, 0] -= q * scratch[3]
+            f[j, 1] -= q * scratch[4]
+            f[i, 0] += q * scratch[3]
+            f[i, 1] += q * scratch[4]
+        Tx = scratch[5]
+        Ty = scratch[6]
+        if g_vtx[g]:
+            # a vertex contact: t = R n with n = (x_v - x_i) / pen
+            vtx = a if xi == 0.0 else b
+            rx = Ty
+            ry = -Tx
+            dn = rx * nx + ry * ny
+            qx = q * (rx - dn * nx) / pen
+            qy = q * (ry - dn * ny) / pen
+            f[vtx, 0] -= qx
+            f[vtx, 1] -= qy
+            f[i, 0] += qx
+            f[i, 1] += qy
+        else:
+            dt_ = Tx * tx + Ty * ty
+            qx = q * (Tx - dt_ * tx) / lseg
+            qy = q * (Ty - dt_ * ty) / lseg
+            f[b, 0] -= qx
+            f[b, 1] -= qy
+            f[a, 0] += qx
+            f[a, 1] += qy
     energy[0] = stored
     for g in range(ng):
         body_clen[pt_body[grp_pt[g]]] = 0.0

@@ -54,7 +54,7 @@ def _point_segment(px, py, ax, ay, bx, by, period):
 
 @njit(cache=True)
 def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, cell,
-                     max_cells, out_count):
+                     max_cells, out_count, pt_depth):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
 
     A pair is kept when the point's body ranks below the segment's body (``body_rank``:
@@ -77,6 +77,9 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     cell : float, µm, minimum cell size
     max_cells : int64, cap on the number of cells (cells grow when it is exceeded)
     out_count : (1,) int64, out: number of candidates
+    pt_depth : (n,) float, µm: how deep each point is in contact now; its reach is
+        ``skin + pt_depth`` (``cell`` must cover the largest), so that a contact in progress
+        is never dropped, however deep it has gone
 
     Returns
     -------
@@ -190,7 +193,7 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
                         b = seg[s, 1]
                         gap, xi, d2 = _point_segment(x[i, 0], x[i, 1], x[a, 0], x[a, 1],
                                                      x[b, 0], x[b, 1], period)
-                        if d2 > skin2:
+                        if d2 > skin2 and d2 > (skin + pt_depth[i]) ** 2:
                             continue
                         if pas == 0:
                             k += 1

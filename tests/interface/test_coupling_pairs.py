@@ -43,17 +43,13 @@ def _cycle(case, check=None):
 
 
 def _tangential_moment(sc):
-    """sum over node-side points in Mohr-Coulomb contact of gap * (force on the point .
-    segment tangent).  Intact bonds add nothing: their forces are the exact gradient of the
-    bond energy, which does not change under a rotation, so they exert no net moment."""
+    """sum over node-side points in Mohr-Coulomb contact of gap * the group's tangential force.
+    Intact bonds add nothing: their forces are the exact gradient of the bond energy, which
+    does not change under a rotation, so they exert no net moment; nor do the couples of the
+    contact tributary's gradient (their forces sum to zero and so do their moments)."""
     st = sc.state.iface
-    f = st["f"]
-    m_b = 0.0
     act = (st["g_seg"] >= 0) & (st["g_fn"] != 0.0)
-    n = st["g_n"][act]
-    t = np.column_stack([-n[:, 1], n[:, 0]])
-    i = st["grp_pt"][act]
-    return m_b + float(np.sum(st["g_gap"][act] * np.einsum("ij,ij->i", f[i], t)))
+    return float(np.sum(st["g_gap"][act] * st["g_ft"][act]))
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -113,38 +109,8 @@ def test_coupling_moment_zero_at_zero_gap(law):
 
 
 # ----------------------------------------------------------------------------------------
-#: (pair, law) whose energy balance the current kernel misses (see the reason)
-ONSET_REASON = ("a penalty contact that closes or opens inside a step does work 0.5 k pen gap that "
-                "no spring held: an error of order (omega dt)^2 per impact, and a rigid pair's contact "
-                "frequency is the critical one: 3.5e-3, 9.1e-4, 2.4e-4 at dt_safety 0.1, 0.05, 0.025 "
-                "(second order, see the slow test); meeting 1e-3 at 0.1 needs sub-stepping of the onset")
-# the cohesive entries (bond length recomputed from the deformed boundary; first-order
-# damage dissipation) were fixed in hybrid/kernels/bonds.py and the law; the impact onset
-# of a penalty contact is inherent to explicit penalty contact and stays
-_FAILING = {
-    (("rigid", "rigid"), "mohr-coulomb"): "onset",
-}
-ENERGY_XFAIL = set(_FAILING)
-BOND_LEN_REASON = ("hybrid/kernels/bonds.py recomputes the bond's tributary length from the "
-                   "deformed boundary every step, so a bond on a deformable body is not "
-                   "conservative (W - dE ~ 3e-3, not falling with dt); freeze bond_len at bonding")
-DISS_REASON = ("czm_bond_update's damage dissipation 0.5 dk open_i^2 is first order against the "
-               "trapezoidal work; 0.5 dk open_{i-1} open_i closes it exactly")
-
-
 def _energy_params():
-    out = []
-    for pair in PAIRS:
-        for law in LAWS:
-            marks = []
-            if (pair, law) in ENERGY_XFAIL:
-                marks = [pytest.mark.xfail(strict=True, reason=ENERGY_XFAIL_REASON[(pair, law)])]
-            out.append(pytest.param(pair, law, marks=marks, id=f"{pair[0]}-{pair[1]}-{law}"))
-    return out
-
-
-ENERGY_XFAIL_REASON = {k: {"onset": ONSET_REASON, "diss": DISS_REASON,
-                           "len": BOND_LEN_REASON + "; and " + DISS_REASON}[v] for k, v in _FAILING.items()}
+    return [pytest.param(pair, law, id=f"{pair[0]}-{pair[1]}-{law}") for pair in PAIRS for law in LAWS]
 
 
 @pytest.mark.parametrize("pair,law", _energy_params())
@@ -159,10 +125,6 @@ def test_coupling_energy_balance_of_a_cycle(pair, law):
     assert abs(err) < 1e-3, (work, ds, dd, err)
 
 
-CONTACT_AREA_REASON = ("Mohr-Coulomb on a deformable body: the contact's tributary length follows "
-                       "the deformed boundary (the contact area is current), so the contact does "
-                       "work pen * dl that no spring holds: the residual stays at 1e-5 to 1e-4 "
-                       "(within the 1e-3 of the default test) instead of falling with dt")
 FATIGUE_FLOOR_REASON = ("fatigue with a tangential opening changing sign: the dissipation of such an "
                         "update is clipped at 0 (no negative dissipation), a floor near 1e-6")
 
@@ -172,9 +134,7 @@ def _convergence_params():
     for pair in PAIRS:
         for law in LAWS:
             marks = []
-            if law == "mohr-coulomb" and pair != ("rigid", "rigid"):
-                marks = [pytest.mark.xfail(strict=True, reason=CONTACT_AREA_REASON)]
-            elif law == "czm-fatigue" and pair == ("rigid", "meshfree"):
+            if law == "czm-fatigue" and pair == ("rigid", "meshfree"):
                 marks = [pytest.mark.xfail(strict=False, reason=FATIGUE_FLOOR_REASON)]
             out.append(pytest.param(pair, law, marks=marks, id=f"{pair[0]}-{pair[1]}-{law}"))
     return out

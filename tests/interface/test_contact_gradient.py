@@ -1,0 +1,68 @@
+"""The normal contact force is the exact gradient of its stored energy 0.5 k_n l pen^2.
+
+The tributary length l depends on the angles between the node's half-segments and the
+contact tangent (a smooth step from full length to nothing between 20 and 40 degrees, tips
+counted by projection).  Unless the force carries -0.5 k_n pen^2 grad l as well, turning a
+pressed tip creates or destroys energy: the 200-polygon compaction of the foundation issue
+found that.  Here every boundary point's force is compared with a central difference of
+the stored energy, for tips whose half-segments lie on the smooth step, beyond it (a tip
+counted by projection) and within it.
+"""
+
+import numpy as np
+import pytest
+
+import hybrid
+from tests.helpers import mc, rigid_case
+
+
+def _scene(tip_angle_deg, turn_deg, spacing=0.25):
+    """A triangle with its apex (half-angle ``tip_angle_deg``) above a fixed block's face,
+    turned by ``turn_deg``."""
+    h = 2.0
+    w = h * np.tan(np.radians(tip_angle_deg))
+    tri = np.array([[0.0, 0.0], [w, h], [-w, h]])
+    c, s = np.cos(np.radians(turn_deg)), np.sin(np.radians(turn_deg))
+    tri = tri @ np.array([[c, s], [-s, c]])
+    tri[:, 1] += 0.05 - tri[:, 1].min()
+    tri[:, 0] += 5.13  # the apex off the floor's nodes (no tie of two segments)
+    case = rigid_case(
+        bodies=[{"name": "floor", "group": "wall", "rectangle": [0.0, -3.0, 10.0, 0.0],
+                 "node_spacing": 0.5, "fixed": True},
+                {"name": "tri", "group": "debris", "polygon": tri.tolist(),
+                 "node_spacing": spacing}],
+        contacts=[mc("debris", "wall", k_n=1e6, mu=0.0)])
+    return hybrid.build_scene(case)
+
+
+def _energy_and_force(sc, x):
+    st = sc.state.iface
+    st["x"][:] = x
+    st["v"][:] = 0.0
+    iface = sc.model.interface
+    iface.compute(st, 1e-6)
+    iface.compute(st, 1e-6)  # not a contact onset (that step's force is corrected)
+    return float(st["energy"][0]), st["f"].copy()
+
+
+@pytest.mark.parametrize("tip,turn", [(30.0, 0.0), (30.0, 35.0), (20.0, 45.0), (45.0, 50.0),
+                                      (60.0, 10.0), (15.0, 62.0), (25.0, 12.0)])
+def test_contact_force_is_gradient_of_stored_energy(tip, turn):
+    sc = _scene(tip, turn)
+    x0 = sc.state.iface["x"].copy()
+    tri = sc.model.interface.pt_body == 1
+    x0[tri, 1] -= 0.05 + 0.02  # the lowest point 0.02 um into the floor
+    e0, f = _energy_and_force(sc, x0)
+    assert e0 > 0.0
+    h = 1e-7
+    worst = 0.0
+    scale = np.abs(f).max()
+    for k in np.flatnonzero(np.abs(f).sum(axis=1) > 0.0):
+        for d in range(2):
+            xp = x0.copy()
+            xp[k, d] += h
+            xm = x0.copy()
+            xm[k, d] -= h
+            g = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
+            worst = max(worst, abs(f[k, d] + g))
+    assert worst < 1e-6 * scale, (worst, scale)
