@@ -125,28 +125,20 @@ def test_coupling_energy_balance_of_a_cycle(pair, law):
     assert abs(err) < 1e-3, (work, ds, dd, err)
 
 
-FATIGUE_FLOOR_REASON = ("fatigue with a tangential opening changing sign: the dissipation of such an "
-                        "update is clipped at 0 (no negative dissipation), a floor near 1e-6")
-
-
 def _convergence_params():
-    out = []
-    for pair in PAIRS:
-        for law in LAWS:
-            marks = []
-            if law == "czm-fatigue" and pair == ("rigid", "meshfree"):
-                marks = [pytest.mark.xfail(strict=False, reason=FATIGUE_FLOOR_REASON)]
-            out.append(pytest.param(pair, law, marks=marks, id=f"{pair[0]}-{pair[1]}-{law}"))
-    return out
+    return [pytest.param(pair, law, id=f"{pair[0]}-{pair[1]}-{law}") for pair in PAIRS for law in LAWS]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("pair,law", _convergence_params())
 def test_coupling_energy_balance_converges_with_dt(pair, law):
-    """The balance error falls as dt_safety shrinks (0.1, 0.05, 0.025), or is at round-off."""
+    """The balance error falls as dt_safety shrinks (0.1, 0.05, 0.025): at least in
+    proportion to dt from the coarsest to the finest step (the middle value may be lower than
+    both where two error terms of opposite sign cancel: a rigid-meshfree fatigue cycle gives
+    2.4e-5, 4.6e-7, 1.6e-6, 2.7e-7 at 0.1, 0.05, 0.025, 0.0125), or is at round-off."""
     errs = [abs(_cycle(_case(pair, law, dt_safety=s))[1].balance()[2]) for s in (0.1, 0.05, 0.025)]
     print(pair, law, errs)
-    assert errs[2] < 1e-6 or (errs[2] < errs[1] < errs[0]), errs
+    assert errs[2] < 1e-6 or errs[2] < errs[0] / 4.0, errs
 
 
 # ----------------------------------------------------------------------------------------
