@@ -148,7 +148,8 @@ def _check_overlap(model, state):
     seg = np.full(g, -1, np.int64)
     xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
     group_geometry(st["x"], iface.seg, iface.seg_of_a, iface.seg_of_b, iface.pt_weight, iface.seg_half0, st["grp_start"], st["grp_pt"],
-                   st["cand_seg"], iface.period, CONTACT, seg, xi, gap, ln, nrm, np.zeros(g, bool))
+                   st["cand_seg"], iface.period, CONTACT, seg, xi, gap, ln, nrm, np.zeros(g, bool),
+                   np.zeros(g, bool))
     tol = 0.01 * iface.skin  # deeper than 1 % of the skin: a real overlap, not a preload
     bad = np.flatnonzero((seg >= 0) & (gap < -tol) & ~st["grp_skip"])
     if len(bad):

@@ -141,7 +141,7 @@ class Interface:
         if g:
             group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
                            st["cand_seg"], self.period, PROJECTING, seg_, xi, gap, ln, nrm,
-                           np.zeros(g, bool))
+                           np.zeros(g, bool), np.zeros(g, bool))
         ok = seg_ >= 0
         law = np.full(g, -1, np.int64)
         law[ok] = self.pair_law[self.pt_group[st["grp_pt"][ok]], self.pt_group[self.seg[seg_[ok], 0]]]
@@ -321,6 +321,7 @@ class Interface:
             "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip, "g_hist": hist,
             "g_seg": np.full(g, -1, np.int64), "g_xi": np.zeros(g), "g_gap": np.zeros(g),
             "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_vtx": np.zeros(g, bool),
+            "g_grad": np.zeros(g, bool),
             "g_fn": np.zeros(g), "g_ft": np.zeros(g),
         })
         self.body_clen = np.zeros(nbod)
@@ -347,14 +348,14 @@ class Interface:
             return
         group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
                        st["cand_seg"], self.period, CONTACT, st["g_seg"], st["g_xi"], st["g_gap"],
-                       st["g_len"], st["g_n"], st["g_vtx"])
+                       st["g_len"], st["g_n"], st["g_vtx"], st["g_grad"])
         e = np.zeros(3)
         mohr_coulomb_forces(dt, st["x"], st["v"], self.seg, self.seg_of_a, self.seg_of_b, self.seg_half0,
                             self.pt_weight, self.period, self.pt_body, self.pt_group, self.pt_rigid,
                             self.pt_inv_mass, self.body_mass, st["grp_pt"], st["grp_body"], st["grp_skip"],
                             self.pair_law, self.law_kn, self.law_kt, self.law_mu, self.law_zeta,
                             st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], st["g_vtx"],
-                            self.body_clen,
+                            st["g_grad"], self.body_clen,
                             st["g_slip"], st["g_hist"], st["g_fn"], st["g_ft"], st["f"], e)
         st["energy"][0] = e[0]
         st["diss"][0] += e[1]
@@ -388,7 +389,8 @@ class Interface:
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
         group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], gpt,
-                       st["cand_seg"], self.period, CLOSEST, seg_, xi, gap, ln, nrm, np.zeros(g, bool))
+                       st["cand_seg"], self.period, CLOSEST, seg_, xi, gap, ln, nrm, np.zeros(g, bool),
+                       np.zeros(g, bool))
         x = st["x"]
         trib = ln  # projected tributary, as the force uses it
         a0 = self.seg[seg_, 0]

@@ -116,7 +116,7 @@ def _half(x, i, j, h0, tx, ty, lo_lim, hi_lim, period):
     return ex, ey, ne, sg, abs(o) / ne, full, abs(pc), pc == pr
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, out):
     """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg), and
     its gradient.
@@ -211,13 +211,21 @@ def _signed_gap(x, seg, s, i, period):
     return (rx * dy - ry * dx) / np.sqrt(dx * dx + dy * dy)
 
 
+@njit(cache=True, inline="always")
+def _has_gradient(out):
+    for k in range(1, 7):
+        if out[k] != 0.0:
+            return True
+    return False
+
+
 #: group_geometry modes
 CLOSEST, PROJECTING, CONTACT = 0, 1, 2
 
 
 @njit(cache=True)
 def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg,
-                   period, mode, g_seg, g_xi, g_gap, g_len, g_n, g_vtx):
+                   period, mode, g_seg, g_xi, g_gap, g_len, g_n, g_vtx, g_grad):
     """Contact geometry of every group: closest segment, parameter, gap, tributary length.
 
     Parameters
@@ -239,12 +247,16 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         penetration), tributary length of the point projected on the segment (µm)
     g_n : (g, 2) float, out: outward unit normal of the segment
     g_vtx : (g,) bool, out: the contact is with a vertex (the end of g_seg at g_xi = 0 or 1)
+    g_grad : (g,) bool, out: the tributary length has a non-zero gradient (the force kernel
+        then adds its couples).  In ``CONTACT`` mode the tributary is computed only for
+        groups in contact (gap < 0; 0 for the others).
     """
     ng = grp_pt.shape[0]
     scratch = np.empty(7)
     for g in range(ng):
         i = grp_pt[g]
         g_vtx[g] = False
+        g_grad[g] = False
         best = -1
         bd = np.inf
         bxi = 0.0
@@ -314,6 +326,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
                 ln = np.sqrt(min_image(x[b, 0] - x[a, 0], period) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
                 g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, -ny, nx, xv,
                                                     ln, period, scratch)
+                g_grad[g] = _has_gradient(scratch)
                 continue
         g_seg[g] = best
         if best < 0:
@@ -324,8 +337,12 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         g_n[g, 1] = -tx
         g_xi[g] = bxi
         g_gap[g] = gap
+        if mode == CONTACT and gap >= 0.0:
+            g_len[g] = 0.0
+            continue
         g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
                                             scratch)
+        g_grad[g] = _has_gradient(scratch)
 
 
 @njit(cache=True, inline="always")
@@ -346,7 +363,7 @@ def _onset_scale(gap0, pen):
 def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight, period,
                         pt_body, pt_group, pt_rigid, pt_inv_mass, body_mass,
                         grp_pt, grp_body, grp_skip, pair_law, law_kn, law_kt, law_mu, law_zeta,
-                        g_seg, g_xi, g_gap, g_len, g_n, g_vtx, body_clen,
+                        g_seg, g_xi, g_gap, g_len, g_n, g_vtx, g_grad, body_clen,
                         g_slip, g_hist, g_fn, g_ft, f, energy):
     """Mohr-Coulomb penalty forces of all groups for one step.
 
@@ -501,6 +518,8 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         g_ft[g] = pt * l
         # the tributary's share of the gradient of 0.5 k_n l pen^2: couples on the node's
         # two half-segments and on the contact tangent (net force and net moment zero)
+        if not g_grad[g]:
+            continue
         q = 0.5 * kn * pen * pen * pt_weight[i]
         lx = min_image(x[b, 0] - x[a, 0], period)
         ly = x[b, 1] - x[a, 1]
