@@ -117,6 +117,20 @@ def _half(x, i, j, h0, tx, ty, lo_lim, hi_lim, period):
 
 
 @njit(cache=True, inline="always")
+def _half_gradient(out, k, g, sg, c, ex, ey, ne, tip, tx, ty):
+    """Add one half-segment's share of grad l: out[k:k+2] (its vector e), out[5:7] (t).
+
+    g = dl/dc of the half, tip = the projection's factor (0 when clipped)."""
+    ux = ex / ne
+    uy = ey / ne
+    o = sg * c
+    out[k] = g * sg * (tx - o * ux) / ne + tip * 0.5 * sg * tx
+    out[k + 1] = g * sg * (ty - o * uy) / ne + tip * 0.5 * sg * ty
+    out[5] += g * sg * ux + tip * 0.5 * sg * ex
+    out[6] += g * sg * uy + tip * 0.5 * sg * ey
+
+
+@njit(cache=True, inline="always")
 def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, out):
     """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg), and
     its gradient.
@@ -171,44 +185,10 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
     g1 = (f1 - (1.0 - w2) * (p1 + p2)) * d1
     g2 = (f2 - (1.0 - w1) * (p1 + p2)) * d2
     if sp >= 0:
-        ux = e1x / n1
-        uy = e1y / n1
-        o = s1 * c1
-        out[1] = g1 * s1 * (tx - o * ux) / n1
-        out[2] = g1 * s1 * (ty - o * uy) / n1
-        out[5] += g1 * s1 * ux
-        out[6] += g1 * s1 * uy
-        if u1:
-            out[1] += tip * 0.5 * s1 * tx
-            out[2] += tip * 0.5 * s1 * ty
-            out[5] += tip * 0.5 * s1 * e1x
-            out[6] += tip * 0.5 * s1 * e1y
+        _half_gradient(out, 1, g1, s1, c1, e1x, e1y, n1, tip if u1 else 0.0, tx, ty)
     if sn >= 0:
-        ux = e2x / n2
-        uy = e2y / n2
-        o = s2 * c2
-        out[3] = g2 * s2 * (tx - o * ux) / n2
-        out[4] = g2 * s2 * (ty - o * uy) / n2
-        out[5] += g2 * s2 * ux
-        out[6] += g2 * s2 * uy
-        if u2:
-            out[3] += tip * 0.5 * s2 * tx
-            out[4] += tip * 0.5 * s2 * ty
-            out[5] += tip * 0.5 * s2 * e2x
-            out[6] += tip * 0.5 * s2 * e2y
+        _half_gradient(out, 3, g2, s2, c2, e2x, e2y, n2, tip if u2 else 0.0, tx, ty)
     return out[0]
-
-
-@njit(cache=True, inline="always")
-def _signed_gap(x, seg, s, i, period):
-    """Signed distance (µm) of point i from the line of segment s (> 0 outside)."""
-    a = seg[s, 0]
-    b = seg[s, 1]
-    dx = min_image(x[b, 0] - x[a, 0], period)
-    dy = x[b, 1] - x[a, 1]
-    rx = min_image(x[i, 0] - x[a, 0], period)
-    ry = x[i, 1] - x[a, 1]
-    return (rx * dy - ry * dx) / np.sqrt(dx * dx + dy * dy)
 
 
 @njit(cache=True, inline="always")
@@ -307,8 +287,8 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
             else:
                 vtx = seg[cbest, 0]
                 nb = seg_of_b[vtx]
-            inside = _signed_gap(x, seg, cbest, i, period) < 0.0 and (
-                nb < 0 or _signed_gap(x, seg, nb, i, period) < 0.0)
+            inside = segment_frame(x, seg, i, cbest, period)[6] < 0.0 and (
+                nb < 0 or segment_frame(x, seg, i, nb, period)[6] < 0.0)
             best = -1
             if inside and cbd > 0.0:
                 dist = np.sqrt(cbd)
@@ -343,6 +323,15 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
                                             scratch)
         g_grad[g] = _has_gradient(scratch)
+
+
+@njit(cache=True, inline="always")
+def _couple(f, j, i, fx, fy):
+    """-(fx, fy) on point j, +(fx, fy) on point i."""
+    f[j, 0] -= fx
+    f[j, 1] -= fy
+    f[i, 0] += fx
+    f[i, 1] += fy
 
 
 @njit(cache=True, inline="always")
@@ -527,40 +516,21 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, scratch)
         sp = seg_of_b[i]
         if sp >= 0:
-            j = seg[sp, 0]
-            f[j, 0] -= q * scratch[1]
-            f[j, 1] -= q * scratch[2]
-            f[i, 0] += q * scratch[1]
-            f[i, 1] += q * scratch[2]
+            _couple(f, seg[sp, 0], i, q * scratch[1], q * scratch[2])
         sn = seg_of_a[i]
         if sn >= 0:
-            j = seg[sn, 1]
-            f[j, 0] -= q * scratch[3]
-            f[j, 1] -= q * scratch[4]
-            f[i, 0] += q * scratch[3]
-            f[i, 1] += q * scratch[4]
+            _couple(f, seg[sn, 1], i, q * scratch[3], q * scratch[4])
         Tx = scratch[5]
         Ty = scratch[6]
         if g_vtx[g]:
             # a vertex contact: t = R n with n = (x_v - x_i) / pen
-            vtx = a if xi == 0.0 else b
             rx = Ty
             ry = -Tx
             dn = rx * nx + ry * ny
-            qx = q * (rx - dn * nx) / pen
-            qy = q * (ry - dn * ny) / pen
-            f[vtx, 0] -= qx
-            f[vtx, 1] -= qy
-            f[i, 0] += qx
-            f[i, 1] += qy
+            _couple(f, a if xi == 0.0 else b, i, q * (rx - dn * nx) / pen, q * (ry - dn * ny) / pen)
         else:
             dt_ = Tx * tx + Ty * ty
-            qx = q * (Tx - dt_ * tx) / lseg
-            qy = q * (Ty - dt_ * ty) / lseg
-            f[b, 0] -= qx
-            f[b, 1] -= qy
-            f[a, 0] += qx
-            f[a, 1] += qy
+            _couple(f, b, a, q * (Tx - dt_ * tx) / lseg, q * (Ty - dt_ * ty) / lseg)
     energy[0] = stored
     for g in range(ng):
         body_clen[pt_body[grp_pt[g]]] = 0.0
