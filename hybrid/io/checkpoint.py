@@ -14,7 +14,8 @@ import numpy as np
 
 __all__ = ["save_checkpoint", "load_checkpoint"]
 
-_SCHEMA = 1
+#: 2: the contact history g_hist has 7 columns and groups carry g_vtx, g_grad
+_SCHEMA = 2
 
 
 def save_checkpoint(path, scene):
@@ -55,6 +56,11 @@ def load_checkpoint(path):
     from ..scene import build_scene
 
     with h5py.File(path, "r") as f:
+        schema = int(f.attrs.get("checkpoint_schema", 0))
+        if schema != _SCHEMA:
+            raise ValueError(f"{path}: checkpoint schema {schema}, this hybrid reads {_SCHEMA} "
+                             f"(written by hybrid {f.attrs.get('hybrid_version', '?')}); "
+                             "rerun from the case file")
         case = load_case(tomllib.loads(f.attrs["case"]), base_dir=f.attrs["base_dir"])
         scene = build_scene(case)
         state = scene.state

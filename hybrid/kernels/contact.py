@@ -131,7 +131,7 @@ def _half_gradient(out, k, g, sg, c, ex, ey, ne, tip, tx, ty):
 
 
 @njit(cache=True, inline="always")
-def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, out):
+def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, clip, out):
     """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg), and
     its gradient.
 
@@ -143,6 +143,8 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
     contact face where the other boundary turns by more than 30 degrees (so that a face of
     length L carries exactly L whatever the two spacings).
 
+    ``clip`` False: no face-end clipping (a vertex contact has no face).
+
     ``out`` (7,) receives l, then the derivatives of l with respect to the vector of the
     half before i (i -> seg_of_b[i]'s start) and after i (i -> seg_of_a[i]'s end), and with
     respect to the tangent t.  The contact force adds -0.5 k_n pen^2 grad l, so that it is
@@ -150,14 +152,14 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
     """
     lo_lim = -np.inf
     hi_lim = np.inf
-    sp_m = seg_of_b[a]
+    sp_m = seg_of_b[a] if clip else -1
     if sp_m >= 0:
         pm = seg[sp_m, 0]
         ex = min_image(x[a, 0] - x[pm, 0], period)
         ey = x[a, 1] - x[pm, 1]
         if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             lo_lim = -xi * lseg
-    sn_m = seg_of_a[b]
+    sn_m = seg_of_a[b] if clip else -1
     if sn_m >= 0:
         qm = seg[sn_m, 1]
         ex = min_image(x[qm, 0] - x[b, 0], period)
@@ -277,37 +279,48 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
             best = cbest
             bxi = cxi
         elif mode == CONTACT and cbest >= 0 and (cxi < 0.0 or cxi > 1.0):
-            # the closest boundary feature is a vertex: inside only behind both its lines
-            # (a reflex vertex, whose wedge no segment projects onto: the contact is with the
-            # vertex itself, so the gap is the distance to the boundary everywhere); outside
-            # otherwise (a convex vertex, whatever a longer band behind one side says)
-            if cxi > 1.0:
-                vtx = seg[cbest, 1]
-                nb = seg_of_a[vtx]
-            else:
-                vtx = seg[cbest, 0]
-                nb = seg_of_b[vtx]
-            inside = segment_frame(x, seg, i, cbest, period)[6] < 0.0 and (
-                nb < 0 or segment_frame(x, seg, i, nb, period)[6] < 0.0)
+            # the closest boundary feature is a vertex V.  Near a reflex vertex a point of
+            # the outside always projects onto one of its two segments, and near a convex
+            # one a point of the inside does: so the point is inside exactly when V is reflex
+            # (the boundary turns right there, the Fourier debris are not convex), or, on a
+            # straight run where round-off makes V the closest, behind the face.  The
+            # contact is then with V itself (normal from the point to V, gap minus the
+            # distance), recorded on the segment that ends at V (a deterministic choice:
+            # both segments are at the same distance), with no face-end clipping of the
+            # tributary.  At a convex vertex the point is outside, whatever a longer band
+            # behind one side says.
+            vtx = seg[cbest, 1] if cxi > 1.0 else seg[cbest, 0]
+            s_in = seg_of_b[vtx]
+            s_out = seg_of_a[vtx]
             best = -1
-            if inside and cbd > 0.0:
-                dist = np.sqrt(cbd)
-                nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
-                ny = (x[vtx, 1] - x[i, 1]) / dist
-                g_seg[g] = cbest
-                g_vtx[g] = True
-                g_n[g, 0] = nx
-                g_n[g, 1] = ny
-                xv = 1.0 if cxi > 1.0 else 0.0
-                g_xi[g] = xv
-                g_gap[g] = -dist
-                a = seg[cbest, 0]
-                b = seg[cbest, 1]
-                ln = np.sqrt(min_image(x[b, 0] - x[a, 0], period) ** 2 + (x[b, 1] - x[a, 1]) ** 2)
-                g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, -ny, nx, xv,
-                                                    ln, period, scratch)
-                g_grad[g] = _has_gradient(scratch)
-                continue
+            if s_in >= 0 and s_out >= 0 and cbd > 0.0:
+                a = seg[s_in, 0]
+                q = seg[s_out, 1]
+                ax = min_image(x[vtx, 0] - x[a, 0], period)
+                ay = x[vtx, 1] - x[a, 1]
+                bx = min_image(x[q, 0] - x[vtx, 0], period)
+                by = x[q, 1] - x[vtx, 1]
+                # pseudo-normal test: behind the sum of the two segments' outward normals (the
+                # normal cone of a convex vertex points out, of a reflex one in; on a straight
+                # run of segments it is the face's own normal)
+                la = np.sqrt(ax * ax + ay * ay)
+                lb = np.sqrt(bx * bx + by * by)
+                px = min_image(x[i, 0] - x[vtx, 0], period)
+                py = x[i, 1] - x[vtx, 1]
+                if px * (ay / la + by / lb) - py * (ax / la + bx / lb) < 0.0:
+                    dist = np.sqrt(cbd)
+                    nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
+                    ny = (x[vtx, 1] - x[i, 1]) / dist
+                    g_seg[g] = s_in
+                    g_vtx[g] = True
+                    g_n[g, 0] = nx
+                    g_n[g, 1] = ny
+                    g_xi[g] = 1.0
+                    g_gap[g] = -dist
+                    g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, vtx, -ny, nx,
+                                                        1.0, la, period, False, scratch)
+                    g_grad[g] = _has_gradient(scratch)
+                    continue
         g_seg[g] = best
         if best < 0:
             g_gap[g] = np.inf
@@ -321,7 +334,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
             g_len[g] = 0.0
             continue
         g_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
-                                            scratch)
+                                            True, scratch)
         g_grad[g] = _has_gradient(scratch)
 
 
@@ -393,14 +406,17 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
             # dissipated by friction), the normal spring is empty
             pen0 = g_hist[g, 0]
             seen = s >= 0 and not grp_skip[g] and g_gap[g] >= 0.0
+            if pen0 > 0.0 and not grp_skip[g]:
+                # opened inside this step: the normal traction's own path from pen0 to 0
+                # (the damper's and the clip's share)
+                law = pair_law[pt_group[i], pt_group[seg[int(g_hist[g, 4]), 0]]]
+                l0 = g_hist[g, 5]
+                energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * g_hist[g, 1] * pen0)
             if pen0 > 0.0 and seen:
-                # opened inside this step, at gap g_gap: the laws' own increments up to the
-                # opening (the normal traction's path from pen0 to 0: damper and clip; the
-                # tangential spring's trapezoidal work of the step), and the release
-                # correction of the penalty force (see _onset_scale)
+                # at gap g_gap: the tangential spring's trapezoidal work of the step, and the
+                # release correction of the penalty force (see _onset_scale)
                 a = seg[s, 0]
                 b = seg[s, 1]
-                law = pair_law[pt_group[i], pt_group[a]]
                 l0 = g_hist[g, 5]
                 xi = g_xi[g]
                 nx = g_n[g, 0]
@@ -408,7 +424,6 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
                 vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
                 vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
                 vt = -vrx * ny + vry * nx
-                energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * g_hist[g, 1] * pen0)
                 energy[1] += g_hist[g, 3] - 0.5 * l0 * g_hist[g, 2] * vt * dt
                 c = -0.5 * l0 * g_hist[g, 1] * g_gap[g] / (g_gap[g] + pen0)
                 f[i, 0] += c * nx
@@ -513,7 +528,7 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         lx = min_image(x[b, 0] - x[a, 0], period)
         ly = x[b, 1] - x[a, 1]
         lseg = np.sqrt(lx * lx + ly * ly)
-        tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, scratch)
+        tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, not g_vtx[g], scratch)
         sp = seg_of_b[i]
         if sp >= 0:
             _couple(f, seg[sp, 0], i, q * scratch[1], q * scratch[2])

@@ -66,3 +66,51 @@ def test_contact_force_is_gradient_of_stored_energy(tip, turn):
             g = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
             worst = max(worst, abs(f[k, d] + g))
     assert worst < 1e-6 * scale, (worst, scale)
+
+
+def _notch_scene(opening_deg=75.0, depth=2.0):
+    """A fixed block with a V-notch (opening ``opening_deg``, reflex vertex at (5, 0)) and a
+    small triangle above it, apex down, to be moved into the block near the vertex."""
+    w = depth * np.tan(np.radians(opening_deg / 2))
+    block = [[0.0, -3.0], [10.0, -3.0], [10.0, depth], [5.0 + w, depth], [5.0, 0.0], [5.0 - w, depth],
+             [0.0, depth]]
+    h = 0.6
+    tri = [[5.0, 3.0], [5.0 + h * np.tan(np.radians(12.0)), 3.0 + h], [5.0 - h * np.tan(np.radians(12.0)), 3.0 + h]]
+    case = rigid_case(
+        bodies=[{"name": "block", "group": "wall", "polygon": block, "node_spacing": 0.5, "fixed": True},
+                {"name": "tri", "group": "debris", "polygon": tri, "node_spacing": 0.1}],
+        contacts=[mc("debris", "wall", k_n=1e6, mu=0.0)])
+    return hybrid.build_scene(case)
+
+
+@pytest.mark.parametrize("phi", [-140.0, -125.0, -100.0, -90.0, -60.0, -42.0])
+def test_contact_inside_a_reflex_vertex_is_a_vertex_contact(phi):
+    """A point inside the body whose closest boundary feature is a reflex vertex (a sharp
+    notch, 75 degrees) is in contact with the vertex at the distance to it, whatever its
+    direction within the vertex's wedge (-142.5 to -37.5 degrees here), and that contact is
+    conservative too."""
+    sc = _notch_scene()
+    st = sc.state.iface
+    iface = sc.model.interface
+    apex = int(np.flatnonzero(iface.pt_body == 1)[np.argmin(st["x"][iface.pt_body == 1, 1])])
+    d = 0.02
+    target = np.array([5.0, 0.0]) + d * np.array([np.cos(np.radians(phi)), np.sin(np.radians(phi))])
+    x0 = st["x"].copy()
+    x0[iface.pt_body == 1] += target - x0[apex]
+    st["x"][:] = x0
+    iface.rebuild(st)
+    e0, f = _energy_and_force(sc, x0)
+    g = np.flatnonzero(st["grp_pt"] == apex)
+    assert len(g) == 1
+    assert st["g_vtx"][g[0]] and st["g_gap"][g[0]] == pytest.approx(-d, rel=1e-9)
+    assert e0 > 0.0
+    h = 1e-7
+    scale = np.abs(f).max()
+    for k in np.flatnonzero(np.abs(f).sum(axis=1) > 0.0):
+        for c in range(2):
+            xp = x0.copy()
+            xp[k, c] += h
+            xm = x0.copy()
+            xm[k, c] -= h
+            grad = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
+            assert abs(f[k, c] + grad) < 1e-6 * scale
