@@ -45,6 +45,21 @@ def _energy_and_force(sc, x):
     return float(st["energy"][0]), st["f"].copy()
 
 
+def _gradient_error(sc, x0, f, h=1e-7):
+    """Largest |force + d(stored energy)/dx| over the points that carry a force, by central
+    differences, and the largest force component."""
+    worst = 0.0
+    for k in np.flatnonzero(np.abs(f).sum(axis=1) > 0.0):
+        for d in range(2):
+            xp = x0.copy()
+            xp[k, d] += h
+            xm = x0.copy()
+            xm[k, d] -= h
+            g = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
+            worst = max(worst, abs(f[k, d] + g))
+    return worst, float(np.abs(f).max())
+
+
 @pytest.mark.parametrize("tip,turn", [(30.0, 0.0), (30.0, 35.0), (20.0, 45.0), (45.0, 50.0),
                                       (60.0, 10.0), (15.0, 62.0), (25.0, 12.0)])
 def test_contact_force_is_gradient_of_stored_energy(tip, turn):
@@ -54,17 +69,7 @@ def test_contact_force_is_gradient_of_stored_energy(tip, turn):
     x0[tri, 1] -= 0.05 + 0.02  # the lowest point 0.02 um into the floor
     e0, f = _energy_and_force(sc, x0)
     assert e0 > 0.0
-    h = 1e-7
-    worst = 0.0
-    scale = np.abs(f).max()
-    for k in np.flatnonzero(np.abs(f).sum(axis=1) > 0.0):
-        for d in range(2):
-            xp = x0.copy()
-            xp[k, d] += h
-            xm = x0.copy()
-            xm[k, d] -= h
-            g = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
-            worst = max(worst, abs(f[k, d] + g))
+    worst, scale = _gradient_error(sc, x0, f)
     assert worst < 1e-6 * scale, (worst, scale)
 
 
@@ -104,13 +109,5 @@ def test_contact_inside_a_reflex_vertex_is_a_vertex_contact(phi):
     assert len(g) == 1
     assert st["g_vtx"][g[0]] and st["g_gap"][g[0]] == pytest.approx(-d, rel=1e-9)
     assert e0 > 0.0
-    h = 1e-7
-    scale = np.abs(f).max()
-    for k in np.flatnonzero(np.abs(f).sum(axis=1) > 0.0):
-        for c in range(2):
-            xp = x0.copy()
-            xp[k, c] += h
-            xm = x0.copy()
-            xm[k, c] -= h
-            grad = (_energy_and_force(sc, xp)[0] - _energy_and_force(sc, xm)[0]) / (2 * h)
-            assert abs(f[k, c] + grad) < 1e-6 * scale
+    worst, scale = _gradient_error(sc, x0, f)
+    assert worst < 1e-6 * scale, (worst, scale)
