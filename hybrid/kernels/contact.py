@@ -339,6 +339,17 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
 
 
 @njit(cache=True, inline="always")
+def _on_point_and_segment(f, i, a, b, xi, fx, fy):
+    """(fx, fy) on point i, its reaction on the segment a->b with the weights (1 - xi, xi)."""
+    f[i, 0] += fx
+    f[i, 1] += fy
+    f[a, 0] -= (1.0 - xi) * fx
+    f[a, 1] -= (1.0 - xi) * fy
+    f[b, 0] -= xi * fx
+    f[b, 1] -= xi * fy
+
+
+@njit(cache=True, inline="always")
 def _couple(f, j, i, fx, fy):
     """-(fx, fy) on point j, +(fx, fy) on point i."""
     f[j, 0] -= fx
@@ -426,12 +437,7 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
                 vt = -vrx * ny + vry * nx
                 energy[1] += g_hist[g, 3] - 0.5 * l0 * g_hist[g, 2] * vt * dt
                 c = -0.5 * l0 * g_hist[g, 1] * g_gap[g] / (g_gap[g] + pen0)
-                f[i, 0] += c * nx
-                f[i, 1] += c * ny
-                f[a, 0] -= (1.0 - xi) * c * nx
-                f[a, 1] -= (1.0 - xi) * c * ny
-                f[b, 0] -= xi * c * nx
-                f[b, 1] -= xi * c * ny
+                _on_point_and_segment(f, i, a, b, xi, c * nx, c * ny)
             else:
                 energy[1] += g_hist[g, 3]
             g_slip[g] = 0.0
@@ -512,12 +518,7 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
             pa = pn * _onset_scale(gap0, pen)
         fx = l * (pa * nx + pt * tx)
         fy = l * (pa * ny + pt * ty)
-        f[i, 0] += fx
-        f[i, 1] += fy
-        f[a, 0] -= (1.0 - xi) * fx
-        f[a, 1] -= (1.0 - xi) * fy
-        f[b, 0] -= xi * fx
-        f[b, 1] -= xi * fy
+        _on_point_and_segment(f, i, a, b, xi, fx, fy)
         g_fn[g] = pa * l
         g_ft[g] = pt * l
         # the tributary's share of the gradient of 0.5 k_n l pen^2: couples on the node's
