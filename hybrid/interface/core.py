@@ -148,9 +148,14 @@ class Interface:
         is_czm = np.zeros(g, bool)
         is_czm[ok] = self.law_is_czm[law[ok]]
         bonded = is_czm & (np.abs(gap) <= np.where(is_czm, self.czm_bond_gap[np.maximum(law, 0)], -1.0))
-        # one bond per node of the node side only (corner candidates of the other side are
-        # for contact): the law applied once along a bonded face
-        bonded &= self.body_rank[self.pt_body[st["grp_pt"]]] < self.body_rank[st["grp_body"]]
+        # one bond per node of the node side: the law applied once along a bonded face.  A
+        # sharp corner of the other side within bond_gap (the third grain's corner at a
+        # triple junction, a face end) gets a bond of zero length: it carries no force, but
+        # holds that corner's Mohr-Coulomb contact off while the interface there is intact,
+        # and breaks by the law at its own openings (docs/physics.md section 5)
+        node_side = self.body_rank[self.pt_body[st["grp_pt"]]] < self.body_rank[st["grp_body"]]
+        bonded &= node_side | self.pt_corner[st["grp_pt"]]
+        ln = np.where(node_side, ln, 0.0)
         from .laws.czm import HIST_SIZE
 
         m = int(bonded.sum())
