@@ -1,7 +1,8 @@
 """Validation of the ``[[loads]]`` tables of a case (used by :mod:`hybrid.case`).
 
 Each load names a body, an edge (deformable bodies only) and exactly one condition among
-``fix``, ``velocity``, ``velocity_table``, ``pressure``, ``force``, ``force_table``. It is
+``fix``, ``velocity``, ``velocity_table``, ``pressure``, ``force``, ``force_table``,
+``damper``, ``damper_table``. It is
 normalised to ``{"index", "body", "edge", "kind", "value"}`` with ``"free"`` components as
 ``None``. See ``docs/case-format.md``.
 """
@@ -10,16 +11,18 @@ from hybrid.case_check import MISSING, as_real, as_real_or_free, check_keys, get
 
 __all__ = ["validate_loads", "LOAD_KINDS", "EDGES"]
 
-LOAD_KINDS = ("fix", "velocity", "velocity_table", "pressure", "force", "force_table")
+LOAD_KINDS = ("fix", "velocity", "velocity_table", "pressure", "force", "force_table",
+              "damper", "damper_table")
 EDGES = ("top", "bottom", "left", "right")
-RIGID_ONLY = ("force", "force_table")
+RIGID_ONLY = ("force", "force_table", "damper", "damper_table")
 DEFORMABLE_ONLY = ("pressure",)
 #: loads that impose the motion of a component (two of them may not act on the same one)
 KINEMATIC = ("fix", "velocity", "velocity_table")
 
 
-def _table(w, key, value):
-    """A table ``[[t, a, b], ...]``: t strictly increasing, a and b numbers or "free"."""
+def _table(w, key, value, free=True):
+    """A table ``[[t, a, b], ...]``: t strictly increasing, a and b numbers or "free"
+    (``free=False``: numbers >= 0, a damper's coefficients)."""
     if not isinstance(value, (list, tuple)) or len(value) == 0:
         w.fail("must be a list of rows [t, a, b] (at least one)", key, value)
     rows = []
@@ -30,7 +33,11 @@ def _table(w, key, value):
         if rows and not t > rows[-1][0]:
             w.fail(f"times must be strictly increasing (row {i}: t = {t:g} after "
                    f"{rows[-1][0]:g})", key, value)
-        rows.append([t, as_real_or_free(w, key, row[1]), as_real_or_free(w, key, row[2])])
+        if free:
+            rows.append([t, as_real_or_free(w, key, row[1]), as_real_or_free(w, key, row[2])])
+        else:
+            rows.append([t] + [as_real(w, key, c, ge=0, what="a damping coefficient (a number >= 0)")
+                               for c in row[1:]])
     for c, axis in ((1, "x"), (2, "y")):
         free = {r[c] is None for r in rows}
         if len(free) == 2:
@@ -86,6 +93,14 @@ def _load(w, t, index, bodies):
             w.fail('both components are "free": the load does nothing', kind, value)
     elif kind == "pressure":
         norm = as_real(w, kind, value)
+    elif kind == "damper":
+        norm = list(get_vec2(w, t, kind))
+        if min(norm) < 0:
+            w.fail("damping coefficients must be >= 0", kind, value)
+        if norm == [0.0, 0.0]:
+            w.fail("both coefficients are 0: the load does nothing", kind, value)
+    elif kind == "damper_table":
+        norm = _table(w, kind, value, free=False)
     else:
         norm = _table(w, kind, value)
     return {"index": index, "body": name, "edge": edge, "kind": kind, "value": norm}

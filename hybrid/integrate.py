@@ -62,7 +62,9 @@ def critical_dt(model, state):
         w2 = max(w2, c.omega2_bulk() + c.omega2_contact(cs, rec))
         rate = max(rate, c.damping_rate())
     if w2 <= 0.0:
-        return np.inf
+        # no spring: only the explicit damping bounds the step (the limit of the formula
+        # below as omega -> 0 at a fixed rate)
+        return 2.0 / rate if rate > 0.0 else np.inf
     w = np.sqrt(w2)
     zeta = (iface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
     return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta)

@@ -150,7 +150,7 @@ class RigidComponent(Component):
             k = name_to_local[ld["body"]]
             kind = ld["kind"]
             entry = {"index": li, "body": k, "kind": kind, "value": ld["value"]}
-            if kind in ("velocity_table", "force_table"):
+            if kind in ("velocity_table", "force_table", "damper_table"):
                 entry["table"] = table_arrays(ld["value"])  # converted once, read every step
             if kind in ("fix", "velocity", "velocity_table"):
                 if kind == "fix":
@@ -173,6 +173,12 @@ class RigidComponent(Component):
                 self.u0[k, 2] = 0.0
             self.loads.append(entry)
         self._local = local
+        # largest rate c / m of the dampers (time-step bound through the damping ratio)
+        self.damper_rate = 0.0
+        for ld in self.loads:
+            if ld["kind"] in ("damper", "damper_table"):
+                c = np.max(ld["table"][1], axis=0) if "table" in ld else np.asarray(ld["value"])
+                self.damper_rate = max(self.damper_rate, float(np.max(c / self.mass[ld["body"], :2])))
         self.boundary_inv_mass = np.where(self.fixed[self.pt_body], 0.0, 1.0 / self.mass[self.pt_body, 0])
         return self
 
@@ -226,6 +232,12 @@ class RigidComponent(Component):
                 fe[ld["body"], :2] += np.nan_to_num(val)
         np.multiply(st["u"], self.mass, out=st["f_damp"])
         st["f_damp"] *= -self.damping[:, None]
+        for ld in self.loads:  # dampers: -c v at the half-step velocity, booked as dissipation
+            if ld["kind"] == "damper":
+                st["f_damp"][ld["body"], :2] -= np.asarray(ld["value"]) * st["u"][ld["body"], :2]
+            elif ld["kind"] == "damper_table":
+                c, _ = eval_table(ld["table"], t)
+                st["f_damp"][ld["body"], :2] -= c * st["u"][ld["body"], :2]
 
     def boundary_kinematics(self, st, x_out, v_out):
         rigid_boundary_kinematics(st["q"], st["u"], self.pt_body, self.pt_r0, x_out, v_out)
@@ -235,7 +247,7 @@ class RigidComponent(Component):
 
     # ------------------------------------------------------------------------------
     def damping_rate(self):
-        return float(self.damping.max()) if len(self.damping) else 0.0
+        return max(float(self.damping.max()) if len(self.damping) else 0.0, self.damper_rate)
 
     def omega2_contact(self, st, rec):
         """Largest eigenvalue of M^-1 K_contact over bodies, K built per body (3x3).
@@ -304,6 +316,8 @@ class RigidComponent(Component):
                 out[j] = [0.0 if c is None else c for c in ld["value"]]
             elif ld["kind"] == "force_table":
                 pass  # filled by the caller with the time (see load_reactions_at)
+            elif ld["kind"] == "damper":
+                out[j] = -np.asarray(ld["value"]) * st["u"][k, :2]
         return out
 
     def load_reactions_at(self, st, t):
@@ -311,4 +325,6 @@ class RigidComponent(Component):
         for j, ld in enumerate(self.loads):
             if ld["kind"] == "force_table":
                 out[j] = np.nan_to_num(eval_table(ld["table"], t)[0])
+            elif ld["kind"] == "damper_table":
+                out[j] = -eval_table(ld["table"], t)[0] * st["u"][ld["body"], :2]
         return out
