@@ -442,6 +442,12 @@ class FemComponent(_Base):
         """{group: (N,) float}: boundary-point damage on its node, 0 inside."""
         return _out.node_damage(self, point_damage)
 
+    def node_cells(self):
+        """Elements of every group in its node numbering (`hybrid.fem.cells.node_cells`)."""
+        from hybrid.fem.cells import node_cells
+
+        return node_cells(self)
+
     # ----------------------------------------------------------------- scikit-fem bridge
     def body_displacement(self, st, b):
         """Displacement of body ``b`` as a scikit-fem DOF vector of ``bodies[b]["basis"]``."""

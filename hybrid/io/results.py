@@ -74,6 +74,9 @@ class ResultWriter:
                     self.node_ds[(group, key)] = g.create_dataset(
                         key, (0,) + a.shape, maxshape=(None,) + a.shape, dtype=a.dtype,
                         chunks=(1,) + a.shape)
+        from .geometry import write_geometry
+
+        write_geometry(f, model)  # cells, node bodies, rigid polygons (extension to v1)
         self.load_ds = []
         for k in range(len(case.loads)):
             self.load_ds.append(f.create_dataset(f"loads/{k}/reaction", (0, 2), maxshape=(None, 2),

@@ -178,6 +178,8 @@ class MeshfreeComponent(Component):
         self.gp_phi = cat("gp_phi")
         # node under each boundary point (output: the interface's point damage onto nodes)
         self.boundary_node = np.concatenate([p["b_node"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros(0, np.int64)
+        # background triangles in global node numbering (output: the cells of result files)
+        self.cell_tri = np.concatenate([p["tri"] + o for p, o in zip(parts, self.body_node[:-1])]).astype(np.int64) if parts else np.zeros((0, 3), np.int64)
         self.b_owner = np.repeat(np.arange(self._n_bnd), np.diff(self.b_ptr))
         self.boundary_body_local = np.repeat(np.arange(len(parts)), n_b)
         self.boundary_body = self.body_index[self.boundary_body_local] if len(parts) else np.zeros(0, np.int64)
@@ -391,6 +393,12 @@ class MeshfreeComponent(Component):
         from hybrid.meshfree.output import node_damage
 
         return node_damage(self, point_damage)
+
+    def node_cells(self):
+        """Cells of every group in its node numbering (`hybrid.meshfree.cells.node_cells`)."""
+        from hybrid.meshfree.cells import node_cells
+
+        return node_cells(self)
 
     def set_parallel(self, on=True):
         """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""

@@ -47,7 +47,9 @@ def grain_tables(shape, spacing, options, period=None):
         ``vc_before``, ``vc_after`` (µm) the integration-consistency error without / with
         the correction; ``radius`` (n,) µm; ``gp_phi`` (nnz,) phi at the Gauss points
         (output projection); ``n_ptr, n_nbr, n_phi`` phi of every node at every node's
-        reference position (output: MLS does not interpolate).
+        reference position (output: MLS does not interpolate); ``tri`` (n_t, 3) int64 the
+        background triangles (node indices, counter-clockwise once a periodic body's
+        corners are minimum-imaged in x): the cells of result files.
     """
     verts = shape_polygon(shape)
     cn, bpoint, segments = boundary_chains(verts, spacing, period)
@@ -113,4 +115,5 @@ def grain_tables(shape, spacing, options, period=None):
         "b_length": b_length,
         "vc_before": vc_before,
         "vc_after": vc_after,
+        "tri": tri,
     }

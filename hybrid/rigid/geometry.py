@@ -13,6 +13,7 @@ __all__ = [
     "sample_chain",
     "polygon_is_simple",
     "polygons_overlap",
+    "triangulate_polygon",
 ]
 
 
@@ -177,6 +178,44 @@ def polygons_overlap(va, vb, tol=0.0):
                 if _depth_inside(mid, va) > tol:
                     return True
     return False
+
+
+def triangulate_polygon(v):
+    """Triangles of a simple polygon by ear clipping (for pictures and exports).
+
+    Parameters
+    ----------
+    v : (n, 2) float, µm, counter-clockwise, simple
+
+    Returns
+    -------
+    (n - 2, 3) int64 vertex indices, counter-clockwise
+    """
+    v = np.asarray(v, float)
+    left = list(range(len(v)))
+    tri = []
+    scale = float(np.max(np.ptp(v, axis=0))) ** 2 if len(v) else 1.0
+    while len(left) > 3:
+        m = len(left)
+        for i in range(m):
+            a, b, c = left[i - 1], left[i], left[(i + 1) % m]
+            if _orient(v[a], v[b], v[c]) <= 1e-14 * scale:
+                continue  # reflex or flat corner: not an ear
+            others = [j for j in left if j not in (a, b, c)]
+            p = v[others]
+            inside = ((_orient(v[a], v[b], p.T) >= 0) & (_orient(v[b], v[c], p.T) >= 0)
+                      & (_orient(v[c], v[a], p.T) >= 0))
+            if not np.any(inside):
+                tri.append((a, b, c))
+                del left[i]
+                break
+        else:  # round-off on a nearly degenerate polygon: fan the rest
+            tri.extend((left[0], left[k], left[k + 1]) for k in range(1, len(left) - 1))
+            left = left[:3]
+            break
+    if len(left) == 3:
+        tri.append(tuple(left))
+    return np.array(tri, np.int64).reshape(-1, 3)
 
 
 def _depth_inside(p, v):
