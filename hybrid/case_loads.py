@@ -46,7 +46,7 @@ def _table(w, key, value, free=True):
 
 
 def _load(w, t, index, bodies):
-    check_keys(w, t, ("body", "edge", *LOAD_KINDS), required=("body",))
+    check_keys(w, t, ("body", "edge", *LOAD_KINDS, "dead_band"), required=("body",))
     name = t["body"]
     if not isinstance(name, str) or name not in bodies:
         known = ", ".join(bodies) or "none"
@@ -103,7 +103,15 @@ def _load(w, t, index, bodies):
         norm = _table(w, kind, value, free=False)
     else:
         norm = _table(w, kind, value)
-    return {"index": index, "body": name, "edge": edge, "kind": kind, "value": norm}
+    out = {"index": index, "body": name, "edge": edge, "kind": kind, "value": norm}
+    if kind in ("damper", "damper_table"):
+        band = get_vec2(w, t, "dead_band", (0.0, 0.0))
+        if min(band) < 0:
+            w.fail("dead-band speeds must be >= 0 (m/s)", "dead_band", t["dead_band"])
+        out["dead_band"] = list(band)
+    elif "dead_band" in t:
+        w.fail("dead_band goes with a damper or damper_table load", "dead_band", t["dead_band"])
+    return out
 
 
 def _imposed(load):

@@ -152,6 +152,8 @@ class RigidComponent(Component):
             entry = {"index": li, "body": k, "kind": kind, "value": ld["value"]}
             if kind in ("velocity_table", "force_table", "damper_table"):
                 entry["table"] = table_arrays(ld["value"])  # converted once, read every step
+            if kind in ("damper", "damper_table"):
+                entry["dead_band"] = np.asarray(ld["dead_band"], float)
             if kind in ("fix", "velocity", "velocity_table"):
                 if kind == "fix":
                     comps = [("xy".index(c)) for c in ld["value"]]
@@ -232,12 +234,10 @@ class RigidComponent(Component):
                 fe[ld["body"], :2] += np.nan_to_num(val)
         np.multiply(st["u"], self.mass, out=st["f_damp"])
         st["f_damp"] *= -self.damping[:, None]
-        for ld in self.loads:  # dampers: -c v at the half-step velocity, booked as dissipation
-            if ld["kind"] == "damper":
-                st["f_damp"][ld["body"], :2] -= np.asarray(ld["value"]) * st["u"][ld["body"], :2]
-            elif ld["kind"] == "damper_table":
-                c, _ = eval_table(ld["table"], t)
-                st["f_damp"][ld["body"], :2] -= c * st["u"][ld["body"], :2]
+        for ld in self.loads:  # dampers at the half-step velocity, booked as dissipation
+            if ld["kind"] in ("damper", "damper_table"):
+                st["f_damp"][ld["body"], :2] += _damper_force(self._damper_c(ld, t), ld["dead_band"],
+                                                              st["u"][ld["body"], :2])
 
     def boundary_kinematics(self, st, x_out, v_out):
         rigid_boundary_kinematics(st["q"], st["u"], self.pt_body, self.pt_r0, x_out, v_out)
@@ -317,8 +317,15 @@ class RigidComponent(Component):
             elif ld["kind"] == "force_table":
                 pass  # filled by the caller with the time (see load_reactions_at)
             elif ld["kind"] == "damper":
-                out[j] = -np.asarray(ld["value"]) * st["u"][k, :2]
+                out[j] = _damper_force(self._damper_c(ld, 0.0), ld["dead_band"], st["u"][k, :2])
         return out
+
+    @staticmethod
+    def _damper_c(ld, t):
+        """(2,) damping coefficients of a damper load at time t, N/m per m/s."""
+        if ld["kind"] == "damper":
+            return np.asarray(ld["value"], float)
+        return eval_table(ld["table"], t)[0]
 
     def load_reactions_at(self, st, t):
         out = self.load_reactions(st)
@@ -326,5 +333,12 @@ class RigidComponent(Component):
             if ld["kind"] == "force_table":
                 out[j] = np.nan_to_num(eval_table(ld["table"], t)[0])
             elif ld["kind"] == "damper_table":
-                out[j] = -eval_table(ld["table"], t)[0] * st["u"][ld["body"], :2]
+                out[j] = _damper_force(self._damper_c(ld, t), ld["dead_band"], st["u"][ld["body"], :2])
         return out
+
+
+def _damper_force(c, band, v):
+    """Force (2,) N/m of a damper of coefficients c (N/m per m/s) with a dead band (m/s) at
+    velocity v (m/s): -c (|v| - band) sign(v) beyond the band, 0 within it."""
+    excess = np.maximum(np.abs(v) - np.asarray(band), 0.0)
+    return -np.asarray(c) * excess * np.sign(v)

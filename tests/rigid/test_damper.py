@@ -70,3 +70,30 @@ def test_damper_bounds_the_step():
     scene = hybrid.build_scene(hybrid.load_case(_block({"damper": [0.0, 50.0]})))
     m = 2700e-6 * 100.0
     assert scene.state.dt_critical == pytest.approx(2.0 * m / 50.0, rel=1e-12)
+
+
+def test_damper_dead_band_limits_the_speed(tmp_path):
+    """With a dead band b the damper acts on |v| - b only: terminal speed b + F / c, no
+    force while the body is slower than b (a speed limiter for a compaction)."""
+    out = tmp_path / "d.h5"
+    case = _block({"damper": [0.0, 1000.0], "dead_band": [0.0, 3.0]}, dt=1e-5)
+    hybrid.run(case, out=out)
+    with h5py.File(out) as f:
+        v = f["bodies/b/velocity"][:, 1]
+        r = f["loads/1/reaction"][:, 1]
+        e = {k: f["energy/" + k][:] for k in f["energy"]}
+    assert v[-1] == pytest.approx(3.0 + 100.0 / 1000.0, rel=1e-4)
+    assert r[-1] == pytest.approx(-100.0, rel=1e-3)
+    bal = e["kinetic"] + e["dissipated"] - e["external_work"]
+    assert np.max(np.abs(bal)) < 1e-6 * e["external_work"][-1]
+    slow = _block({"damper": [0.0, 1000.0], "dead_band": [0.0, 3.0]}, dt=1e-5)
+    slow["loads"][0]["force"] = [0.0, 1.0]  # reaches only 1 / 0.27 * 0.05 = 0.19 m/s
+    res = hybrid.run(slow)
+    assert res.scene.state.comp[0]["u"][0, 1] == pytest.approx(1.0 / (2700e-6 * 100) * 0.05, rel=1e-9)
+
+
+def test_damper_dead_band_only_with_a_damper():
+    case = _block({"damper": [0.0, 1.0]})
+    case["loads"][0]["dead_band"] = [0.0, 1.0]
+    with pytest.raises(CaseError, match="dead_band goes with"):
+        hybrid.load_case(case)
