@@ -1,4 +1,4 @@
-"""Command line: ``hybrid run | info | plot``.
+"""Command line: ``hybrid run | info | plot | export | report``.
 
 Errors of the user's input are printed as one line (file, table, key, value, message) with
 exit status 2; nothing is written when a case is refused.
@@ -57,6 +57,37 @@ def _cmd_plot(args):
     return 0
 
 
+def _cmd_export(args):
+    from .io.xdmf import export_xdmf
+
+    export_xdmf(args.result, args.output, every=args.every)
+    return 0
+
+
+def _times(text):
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected times in us separated by commas, got {text!r}") from None
+
+
+def _positive(text):
+    try:
+        k = int(text)
+    except ValueError:
+        k = 0
+    if k < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return k
+
+
+def _cmd_report(args):
+    from .report import make_report
+
+    make_report(args.result, args.output, times=args.times, movie=args.movie, every=args.every)
+    return 0
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="hybrid", description="Grain-scale abrasive wear simulator")
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -74,14 +105,33 @@ def main(argv=None):
     pl.add_argument("case")
     pl.add_argument("-o", "--output", required=True)
     pl.set_defaults(func=_cmd_plot)
+    ex = sub.add_parser("export", help="write a result file as an XDMF time series for ParaView")
+    ex.add_argument("result")
+    ex.add_argument("-o", "--output", help="the .xdmf file (default: the result's name with .xdmf); "
+                    "its data goes to OUTPUT.h5")
+    ex.add_argument("--every", type=_positive, default=1, metavar="K", help="every K-th frame (default 1)")
+    ex.set_defaults(func=_cmd_export)
+    rp = sub.add_parser("report", help="figures of a result file: wear phases, roughness, energy, "
+                        "snapshots (PNG), a GIF with --movie, summary.json")
+    rp.add_argument("result")
+    rp.add_argument("-o", "--output", required=True, help="folder for the figures (created if missing)")
+    rp.add_argument("--times", type=_times, metavar="T1,T2,...", help="snapshot times in us "
+                    "(default: 4 evenly spread frames)")
+    rp.add_argument("--movie", action="store_true", help="also an animated GIF of the damage")
+    rp.add_argument("--every", type=_positive, metavar="K", help="movie: every K-th frame (default: about 100 frames)")
+    rp.set_defaults(func=_cmd_report)
     args = p.parse_args(argv)
     from .errors import CaseError
+    from .io.frames import ResultFileError
     from .runner import SimulationError
 
     try:
         return args.func(args)
     except CaseError as e:
         print(f"hybrid: {e.line()}", file=sys.stderr)
+        return 2
+    except ResultFileError as e:
+        print(f"hybrid: {e}", file=sys.stderr)
         return 2
     except SimulationError as e:
         print(f"hybrid: {e}", file=sys.stderr)

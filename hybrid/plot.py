@@ -2,7 +2,32 @@
 
 import numpy as np
 
-__all__ = ["plot_case", "plot_scene"]
+__all__ = ["plot_case", "plot_scene", "periodic_copies"]
+
+
+def periodic_copies(p, centre_x, period):
+    """A polygon moved by whole periods so that ``centre_x`` falls in [0, period), and its
+    images one period left and right when it crosses x = period or x = 0.
+
+    Parameters
+    ----------
+    p : (n, 2) float, µm
+    centre_x : float, µm, the x that decides the shift (a centre of mass, a centroid)
+    period : float or None, µm
+
+    Returns
+    -------
+    list of (n, 2) float arrays
+    """
+    if not period:
+        return [p]
+    p = p - [period * np.floor(centre_x / period), 0.0]
+    out = [p]
+    if p[:, 0].max() > period:
+        out.append(p - [period, 0.0])
+    if p[:, 0].min() < 0.0:
+        out.append(p + [period, 0.0])
+    return out
 
 
 def plot_scene(scene, ax=None, title=None):
@@ -36,12 +61,8 @@ def plot_scene(scene, ax=None, title=None):
             R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
             p = (v - c0) @ R.T + cs["q"][k, :2]
             g = model.interface.body_group[rig.body_index[k]]
-            shifts = [0.0]
-            if period:
-                p[:, 0] -= period * np.floor(cs["q"][k, 0] / period)
-                shifts = [0.0, -period, period] if (p[:, 0].max() > period or p[:, 0].min() < 0) else [0.0]
-            for sh in shifts:
-                polys.append(p + [sh, 0.0])
+            for c in periodic_copies(p, cs["q"][k, 0], period):
+                polys.append(c)
                 cols.append(colours(g % 10))
         ax.add_collection(PolyCollection(polys, facecolors=[(*c[:3], 0.55) for c in cols],
                                          edgecolors=[c for c in cols], linewidths=0.4))
