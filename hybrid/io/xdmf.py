@@ -7,7 +7,8 @@ every deformable group and every rigid body (see docs/postprocessing.md):
 - points: the reference configuration (rigid bodies: their polygons at frame 0); the point
   field ``displacement`` carries each point to its position in the frame (ParaView: *Warp
   By Vector* with ``displacement``).  A body whose mean x leaves [0, L) of a periodic case
-  is moved back by whole periods, so the scene stays in the cell;
+  is moved back by whole periods, so the scene stays in the cell; a rigid body spanning
+  the period (a workpiece) keeps its x of frame 0 (its slide shows in ``velocity``);
 - cells: linear triangles and quads (P2 elements as four triangles each); rigid polygons
   as triangles (meshio's XDMF writer knows no polygon cell), every cell of a periodic
   body's seam whole (its nodes on the far side duplicated);
@@ -131,10 +132,17 @@ def _mesh(res):
 
 
 def _rigid_world(res, name, k):
-    """A rigid polygon at frame k, moved by whole periods so its centre is in [0, L)."""
+    """A rigid polygon at frame k, moved by whole periods so its centre is in [0, L); a
+    body spanning the period (a workpiece) keeps its x of frame 0, so it stays over the
+    cell (its slide is in its ``velocity``)."""
     x, vel = res.rigid_frame(name, k)
-    if res.period:
-        x = x + [-res.period * np.floor(res.f[f"bodies/{name}/position"][k, 0] / res.period), 0.0]
+    L = res.period
+    if L:
+        px = res.f[f"bodies/{name}/position"]
+        if np.ptp(x[:, 0]) >= L * (1.0 - 1e-9):
+            x = x + [px[0, 0] - px[k, 0], 0.0]
+        else:
+            x = x + [-L * np.floor(px[k, 0] / L), 0.0]
     return x, vel
 
 

@@ -29,7 +29,7 @@ def plot_wear(plt, t, h_d, h_w, out):
     out : str, PNG path
     """
     ph = detect_phases(t, h_w)
-    fig, ax = _fig(plt, figsize=(7.5, 4.2))
+    fig, ax = _fig(plt, figsize=(9.5, 4.2))
     for key in ("run_in", "steady", "plateau"):
         span = ph[key]
         if span is not None:
@@ -50,7 +50,7 @@ def plot_wear(plt, t, h_d, h_w, out):
     ax.set_ylabel("depth below the initial mean surface (µm)")
     ax.set_title("Damage and wear levels (phases from a two-breakpoint fit of h_w, "
                  f"side phases below {RATIO:g} x the steady rate)", fontsize=8.5)
-    ax.legend(fontsize=7.5, loc="best", framealpha=0.85)
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out)
