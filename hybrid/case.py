@@ -30,7 +30,7 @@ ELEMENTS = ("P1", "P2", "Q1")
 SHAPES = ("polygon", "rectangle", "disc", "mesh")
 LAWS = ("mohr-coulomb", "czm", "czm-fatigue")
 GENERATOR_KINDS = ("voronoi-matrix", "fourier-debris")
-FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
+FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage", "stress", "max_shear")
 SEED_MAX = 2**63 - 1
 SIDES_MAX = 100_000
 

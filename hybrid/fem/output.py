@@ -3,20 +3,22 @@
 FEM nodes interpolate, so displacement and velocity are the nodal values.  Stresses are
 evaluated at the quadrature points and carried to the nodes as the area-weighted mean, over
 the elements around a node, of each element's mean stress (component by component: xx, yy,
-xy, zz); a uniform stress is reproduced exactly.  The von Mises stress is evaluated from the
-nodal components, plane strain (sigma_zz included).  Nodes of the bodies of one group are
-concatenated in body order; a body without a group is its own group.
+xy, zz); a uniform stress is reproduced exactly.  The stress fields (``stress``, von Mises in
+plane strain with sigma_zz, ``shear_stress`` = sigma_xy, in-plane ``max_shear``) are evaluated
+from the nodal components by :func:`hybrid.stress.stress_fields`.  Nodes of the bodies of one
+group are concatenated in body order; a body without a group is its own group.
 """
 
 import numpy as np
 
 from hybrid.kernels import fem_force as kf
+from hybrid.stress import STRESS_FIELDS, stress_fields
 
 __all__ = ["gauss_stress", "node_stress", "node_reference", "node_output", "node_damage",
-           "von_mises", "FIELDS"]
+           "FIELDS"]
 
 #: fields an FEM component writes (``active`` always)
-FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
+FIELDS = ("displacement", "velocity") + STRESS_FIELDS + ("damage",)
 
 
 def gauss_stress(comp, st):
@@ -45,12 +47,6 @@ def node_stress(comp, st):
     return acc / np.maximum(wsum, 1e-300)[:, None]
 
 
-def von_mises(s):
-    """Plane-strain von Mises stress (MPa) of ``s (..., 4)`` = ``sxx, syy, sxy, szz``."""
-    xx, yy, xy, zz = s[..., 0], s[..., 1], s[..., 2], s[..., 3]
-    return np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3.0 * xy * xy)
-
-
 def _group_nodes(comp):
     """{group: node indices}, bodies of a group concatenated in body order."""
     out = {}
@@ -75,8 +71,9 @@ def node_output(comp, st, fields):
     st : dict
         Component state.
     fields : sequence of str
-        Among "displacement" (N, 2) µm, "velocity" (N, 2) m/s, "von_mises" (N,) MPa,
-        "shear_stress" (N,) MPa (Cauchy sigma_xy), "damage" (N,); other names are ignored.
+        Among "displacement" (N, 2) µm, "velocity" (N, 2) m/s, "stress" (N, 4) MPa
+        (Cauchy sxx, syy, sxy, szz), "von_mises" (N,) MPa, "shear_stress" (N,) MPa (Cauchy
+        sigma_xy), "max_shear" (N,) MPa (in-plane), "damage" (N,); other names are ignored.
 
     Notes
     -----
@@ -90,12 +87,8 @@ def node_output(comp, st, fields):
         full["displacement"] = st["node_x"] - comp.node_X
     if "velocity" in fields:
         full["velocity"] = st["node_v"]
-    if "von_mises" in fields or "shear_stress" in fields:
-        s = node_stress(comp, st)
-        if "von_mises" in fields:
-            full["von_mises"] = von_mises(s)
-        if "shear_stress" in fields:
-            full["shear_stress"] = s[:, 2]
+    if any(f in STRESS_FIELDS for f in fields):
+        full.update(stress_fields(node_stress(comp, st), fields))
     if "damage" in fields:
         full["damage"] = np.zeros(comp.n_nodes)
     out = {}

@@ -5,16 +5,21 @@ of the material point at its reference position, ``sum_j phi_j(X_I) u_j``, not t
 parameter ``u_I``.  Stresses are computed at the Gauss points and carried to the nodes by
 the lumped (row-sum) L2 projection with the same MLS functions,
 ``s_I = sum_g w_g phi_I(x_g) s_g / sum_g w_g phi_I(x_g)`` (the denominator is the node's
-lumped-mass area, positive for every node), component by component (xx, yy, xy, zz); the von
-Mises stress is evaluated from the projected components (plane strain: sigma_zz included).
+lumped-mass area, positive for every node), component by component (xx, yy, xy, zz); the
+stress fields (``stress``, von Mises in plane strain with sigma_zz, ``shear_stress`` =
+sigma_xy, in-plane ``max_shear``) are evaluated from the projected components by
+:func:`hybrid.stress.stress_fields`, as for FEM bodies.
 """
 
 import numpy as np
 
-__all__ = ["node_reference", "node_output", "node_damage", "project_to_nodes", "FIELDS"]
+from hybrid.stress import STRESS_FIELDS, stress_fields
+
+__all__ = ["node_reference", "node_output", "node_damage", "node_stress", "project_to_nodes",
+           "FIELDS"]
 
 #: fields a meshfree component writes (``active`` always)
-FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage")
+FIELDS = ("displacement", "velocity") + STRESS_FIELDS + ("damage",)
 
 
 def _group_nodes(comp):
@@ -46,6 +51,14 @@ def project_to_nodes(comp, values):
     return num / comp.node_area[:, None]
 
 
+def node_stress(comp, st):
+    """(n, 4) MPa: Cauchy ``sxx, syy, sxy, szz`` at the field nodes (lumped L2 projection of
+    the Gauss-point stress)."""
+    from hybrid.meshfree.stress import gauss_stress_zz
+
+    return project_to_nodes(comp, gauss_stress_zz(comp, st)[0])
+
+
 def node_output(comp, st, fields):
     """{group: {field: array}} of the requested fields plus ``active``.
 
@@ -55,8 +68,9 @@ def node_output(comp, st, fields):
     st : dict
         Component state.
     fields : sequence of str
-        Among "displacement" (N, 2) µm, "velocity" (N, 2) m/s, "von_mises" (N,) MPa,
-        "shear_stress" (N,) MPa (Cauchy sigma_xy), "damage" (N,).
+        Among "displacement" (N, 2) µm, "velocity" (N, 2) m/s, "stress" (N, 4) MPa
+        (Cauchy sxx, syy, sxy, szz), "von_mises" (N,) MPa, "shear_stress" (N,) MPa (Cauchy
+        sigma_xy), "max_shear" (N,) MPa (in-plane), "damage" (N,); other names are ignored.
 
     Notes
     -----
@@ -71,15 +85,8 @@ def node_output(comp, st, fields):
         full["displacement"] = _interp(comp, st["node_u"])
     if "velocity" in fields:
         full["velocity"] = _interp(comp, st["node_v"])
-    if "von_mises" in fields or "shear_stress" in fields:
-        from hybrid.meshfree.stress import gauss_stress_zz
-
-        s = project_to_nodes(comp, gauss_stress_zz(comp, st)[0])
-        xx, yy, xy, zz = s.T
-        if "von_mises" in fields:
-            full["von_mises"] = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3.0 * xy**2)
-        if "shear_stress" in fields:
-            full["shear_stress"] = xy.copy()
+    if any(f in STRESS_FIELDS for f in fields):
+        full.update(stress_fields(node_stress(comp, st), fields))
     if "damage" in fields:
         full["damage"] = np.zeros(comp.n_nodes)  # the lead fills it from the interface's bonds
     out = {}

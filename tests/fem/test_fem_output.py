@@ -6,7 +6,7 @@ import pytest
 
 from fem_cases import body, build, lame
 
-FIELDS = ["displacement", "velocity", "von_mises", "shear_stress", "damage"]
+FIELDS = ["displacement", "velocity", "von_mises", "shear_stress", "damage", "stress", "max_shear"]
 
 
 @pytest.mark.parametrize("element", ["P1", "P2", "Q1"])
@@ -86,8 +86,10 @@ def test_fem_output_hdf5_nodes_written_through_run(tmp_path):
         assert g["reference_position"].shape == (n, 2)
         assert np.array_equal(g["reference_position"][:], comp.node_X)
         assert g["displacement"].shape == (F, n, 2) and g["velocity"].shape == (F, n, 2)
-        for key in ("von_mises", "shear_stress", "damage"):
+        for key in ("von_mises", "shear_stress", "damage", "max_shear"):
             assert g[key].shape == (F, n)
+        assert g["stress"].shape == (F, n, 4)
+        assert np.array_equal(g["stress"][:, :, 2], g["shear_stress"][:])
         assert g["active"].shape == (F, n) and g["active"].dtype == bool and g["active"][:].all()
         ux = g["displacement"][-1, :, 0]
         vm = g["von_mises"][-1]

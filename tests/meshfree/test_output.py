@@ -52,7 +52,8 @@ def test_output_hdf5_nodes_written_through_run(tmp_path):
             {"name": "b", "group": "grains", "model": "meshfree", "material": "co", "rectangle": [3, 0, 4, 1], "node_spacing": 0.25},
         ],
         "loads": [{"body": "a", "edge": "left", "fix": ["x", "y"]}, {"body": "a", "edge": "right", "velocity": [1.0, 0.0]}],
-        "output": {"fields": ["displacement", "velocity", "von_mises", "shear_stress", "damage"]},
+        "output": {"fields": ["displacement", "velocity", "von_mises", "shear_stress", "damage",
+                              "stress", "max_shear"]},
     }
     path = tmp_path / "r.h5"
     r = hybrid.run(case, out=str(path))
@@ -63,9 +64,11 @@ def test_output_hdf5_nodes_written_through_run(tmp_path):
         g = f["nodes/grains"]
         assert g["reference_position"].shape == (n, 2)
         assert g["displacement"].shape == (F, n, 2) and g["velocity"].shape == (F, n, 2)
-        for key in ("von_mises", "shear_stress", "damage"):
+        for key in ("von_mises", "shear_stress", "damage", "max_shear"):
             assert g[key].shape == (F, n)
-        assert g["active"].shape == (F, n) and g["active"].dtype == bool
+        assert g["stress"].shape == (F, n, 4)
+        assert np.array_equal(g["stress"][:, :, 2], g["shear_stress"][:])
+        assert g["active"].shape == (F, n) and g["active"].dtype == bool and g["active"][:].all()
         ux = g["displacement"][-1, :, 0]
         X = g["reference_position"][:, 0]
     # the stretched body moved its right end by about v t = 4e-3 µm, the other stayed
