@@ -48,7 +48,8 @@ class MeshfreeComponent(Component):
     Build with `MeshfreeComponent.build`. Model arrays (frozen after build) are attributes;
     everything a step changes lives in the dict returned by `init_state`:
     ``node_u`` (n, 2) µm displacement parameters, ``node_v`` (n, 2) m/s, ``node_f`` (n, 2)
-    N/m, ``time`` (1,) µs, ``load_reaction`` (n_loads, 2) N/m.
+    N/m, ``time`` (1,) µs, ``load_reaction`` (n_loads, 2) N/m, ``body_ejected``
+    (n_bodies,) bool (set by `deactivate`).
 
     Node positions are ``node_X + node_u``; MLS does not interpolate, so the true position
     of a material point (boundary points included) is ``X + sum_j phi_j(X) u_j``.
@@ -208,6 +209,7 @@ class MeshfreeComponent(Component):
             "node_f": np.zeros((self.n_nodes, 2)),
             "time": np.zeros(1),
             "load_reaction": np.zeros((len(self.loads), 2)),
+            "body_ejected": np.zeros(len(self.body_index), dtype=bool),  # node output's `active`
             "work": np.zeros(2),  # external work of loads and gravity, dissipated by damping (µJ/m)
             "_bad": np.zeros(1, dtype=np.int64),
             "_xb": np.zeros((self._n_bnd, 2)),
@@ -228,6 +230,7 @@ class MeshfreeComponent(Component):
             e += 0.5 * float(np.sum(self.node_m[a:b, None] * v * v))
             v[:] = 0.0
             st["free"][a:b] = False
+            st["body_ejected"][k] = True
         return e
 
     def internal_forces(self, u, f, linear=False):

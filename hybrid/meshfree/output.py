@@ -77,7 +77,8 @@ def node_output(comp, st, fields):
     ``damage`` is zeros here: the grains themselves carry no damage variable; the damage of
     the cohesive bonds lives in the interface, which fills this field from its bonds
     (``Interface.point_damage`` of the boundary points, onto the nodes
-    ``comp.boundary_node``). ``active`` is all True (no ejection yet).
+    ``comp.boundary_node``). ``active`` (N,) bool is false on the nodes of the grains the
+    wear probe ejected (``st["body_ejected"]``, set by ``MeshfreeComponent.deactivate``).
     """
     fields = list(fields)
     full = {}
@@ -89,10 +90,11 @@ def node_output(comp, st, fields):
         full.update(stress_fields(node_stress(comp, st), fields))
     if "damage" in fields:
         full["damage"] = np.zeros(comp.n_nodes)  # the lead fills it from the interface's bonds
+    active = np.repeat(~st["body_ejected"], np.diff(comp.body_node))
     out = {}
     for g, idx in _group_nodes(comp).items():
         d = {key: np.ascontiguousarray(a[idx]) for key, a in full.items()}
-        d["active"] = np.ones(len(idx), dtype=bool)
+        d["active"] = active[idx]
         out[g] = d
     return out
 

@@ -90,3 +90,51 @@ def test_output_node_damage_from_boundary_points():
     assert np.array_equal(d[comp.boundary_node], pd)
     inside = np.setdiff1d(np.arange(comp.n_nodes), comp.boundary_node)
     assert (d[inside] == 0).all()
+
+
+def test_output_active_false_on_the_nodes_of_ejected_grains():
+    comp = grains([PENTAGON, {"kind": "rectangle", "bounds": [6.0, 0.0, 9.0, 2.0]}], 0.4)
+    st = comp.init_state()
+    a, b = comp.body_node[1], comp.body_node[2]
+    assert comp.node_output(st, [])["grains"]["active"].all()
+    comp.deactivate(st, [comp.body_index[1]])
+    active = comp.node_output(st, ["velocity"])["grains"]["active"]
+    assert active.dtype == bool and active.shape == (comp.n_nodes,)
+    assert active[:a].all() and not active[a:b].any()
+    # a flag per body in the state, set by deactivate (the frozen-node mask also holds the
+    # nodes that loads fix)
+    assert st["body_ejected"].tolist() == [False, True]
+    assert not st["free"][a:b].any()
+
+
+def test_output_active_in_the_file_from_the_frame_a_grain_is_ejected(tmp_path):
+    """A row of four bonded meshfree grains under a rigid base, one pulled off (the wear
+    probe's ejection): its nodes are inactive from the frame /wear/ejected counts it."""
+    import hybrid
+
+    czm = {"law": "czm", "k0": 1e6, "p_lim": 800.0, "delta_res": 0.002}
+    bodies = [{"name": "base", "group": "base", "model": "rigid", "material": "rock",
+               "rectangle": [0, 0, 8, 2], "node_spacing": 0.25, "fixed": True}]
+    bodies += [{"name": f"g{k}", "group": "grains", "model": "meshfree", "material": "co",
+                "rectangle": [2 * k, -2, 2 * k + 2, 0], "node_spacing": 0.5} for k in range(4)]
+    case = {"run": {"duration": 0.03, "dt_safety": 0.3, "periodic_x": 8.0, "output_interval": 0.001},
+            "materials": {"rock": {"model": "rigid", "density": 8900.0},
+                          "co": {"model": "neo-hookean", "E": 211000.0, "nu": 0.3, "density": 8900.0}},
+            "bodies": bodies,
+            "loads": [{"body": "g1", "edge": "bottom", "pressure": -4000.0}],  # 8000 N/m down
+            "contacts": [dict(czm, between=["grains", "grains"]), dict(czm, between=["grains", "base"])],
+            "wear": {"group": "grains", "eject_distance": 1.15},
+            "output": {"fields": ["velocity"]}}
+    path = tmp_path / "w.h5"
+    r = hybrid.run(case, out=str(path))
+    comp = r.scene.model.component("meshfree")
+    k = int(np.flatnonzero(comp.body_index == 2)[0])  # g1 is global body 2
+    mine = np.zeros(comp.n_nodes, bool)
+    mine[comp.body_node[k]:comp.body_node[k + 1]] = True
+    with h5py.File(path, "r") as f:
+        active = f["nodes/grains/active"][:]
+        ejected = f["wear/ejected"][:]
+    gone = ejected >= 1
+    assert gone[-1] and not gone[0]
+    assert active[:, ~mine].all()
+    assert active[~gone][:, mine].all() and not active[gone][:, mine].any()
