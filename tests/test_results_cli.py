@@ -106,6 +106,9 @@ def test_cases_run_briefly(path, tmp_path):
     case["run"]["output_interval"] = case["run"]["duration"] / 4
     res = hybrid.run(hybrid.load_case(case, base_dir=os.path.dirname(path)), out=tmp_path / "c.h5")
     assert res.stats["completed"]
+    from hybrid.wear import check_levels
+
+    check_levels(tmp_path / "c.h5")  # h_d >= h_w at every frame (cases with [wear])
 
 
 def test_results_node_damage_from_bonds(tmp_path):

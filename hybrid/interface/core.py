@@ -187,9 +187,26 @@ class Interface:
         st["grp_skip"][bg[ok]] = st["bond_hist"][ok, HIST_BROKEN] == 0.0
 
     def deactivate_bodies(self, st, bodies):
-        """Take bodies (global indices) out of the contact detection, from now on."""
-        st["pt_active"][np.isin(self.pt_body, bodies)] = False
+        """Take bodies (global indices) out of the contact detection, from now on.
+
+        Returns the stored normal energy (µJ/m) of the contacts they leave, for the ledger's
+        ``removed``; their tangential springs are released as friction by the rebuild, as
+        for any pair leaving the lists.  The stored contact energy of the last step drops
+        by both, so the ledger stays closed until the next step recomputes it.
+        """
+        gone = np.isin(self.pt_body, bodies)
+        e_n = e_t = 0.0
+        if "g_hist" in st and len(st["grp_pt"]):
+            mine = gone[st["grp_pt"]] | np.isin(st["grp_body"], bodies)
+            h = st["g_hist"][mine]
+            law = self.pair_law[self.pt_group[st["grp_pt"][mine]], self.body_group[st["grp_body"][mine]]]
+            e_n = float(np.sum(0.5 * self.law_kn[law] * h[:, 0] ** 2 * h[:, 5]))
+            e_t = float(np.sum(h[:, 3]))
+        st["pt_active"][gone] = False
         self.rebuild(st)
+        if "energy" in st:
+            st["energy"][0] -= e_n + e_t
+        return e_n
 
     def bond_counts(self, st):
         """Per body: number of bonds and of broken bonds (a bond counts for both its bodies)."""
