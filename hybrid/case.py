@@ -253,14 +253,21 @@ def _generator(w, t):
 
 
 def _wear(w, t, groups):
-    check_keys(w, t, ("group", "eject_distance"), required=("group",))
+    check_keys(w, t, ("group", "eject_distance", "debris"), required=("group",))
     group = t["group"]
     if not isinstance(group, str) or group not in groups:
         w.fail(f"unknown group (groups: {', '.join(sorted(groups)) or 'none'})", "group", group)
     d = t.get("eject_distance", 1.15)
     if d != "half-size":
         d = as_real(w, "eject_distance", d, gt=0, what='a number or "half-size"')
-    return {"group": group, "eject_distance": d}
+    out = {"group": group, "eject_distance": d}
+    if "debris" in t:  # the debris layer of the scaling numbers (hybrid/scaling.py)
+        debris = t["debris"]
+        if not isinstance(debris, str) or debris not in groups or debris == group:
+            w.fail(f"must be a group other than the wear group (groups: {', '.join(sorted(groups))})",
+                   "debris", debris)
+        out["debris"] = debris
+    return out
 
 
 def _output(w, t):

@@ -11,10 +11,24 @@ __all__ = ["main"]
 
 
 def _cmd_run(args):
-    from .runner import run
+    import warnings
 
-    res = run(args.case, out=args.output, overwrite=args.overwrite,
-              progress=False if args.quiet else None, profile=args.profile)
+    from .runner import run
+    from .scaling import ScalingWarning
+
+    shown = warnings.showwarning
+
+    def show(message, category, *rest, **kw):  # scaling warnings: one line on stderr
+        if issubclass(category, ScalingWarning):
+            print(f"hybrid: warning: {message}", file=sys.stderr)
+        else:
+            shown(message, category, *rest, **kw)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", ScalingWarning)
+        warnings.showwarning = show
+        res = run(args.case, out=args.output, overwrite=args.overwrite,
+                  progress=False if args.quiet else None, profile=args.profile)
     s = res.stats
     if res.profile:
         print(f"{'phase':<32}{'total (s)':>10}{'share':>8}{'per step (us)':>15}")
@@ -46,6 +60,10 @@ def _cmd_info(args):
     if e:
         print("energy (uJ/m)   " + ", ".join(f"{k} {v:.6g}" for k, v in e.items()))
     print(f"energy balance  max |change| / max energy = {s['balance_error']:.3e}")
+    from .scaling import summary_lines
+
+    for line in summary_lines(args.result):
+        print(line)
     return 0
 
 

@@ -97,11 +97,19 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None, profile
     frame_times = interval * np.arange(n_frames)
     if frame_times[-1] < duration * (1 - 1e-12):
         frame_times = np.append(frame_times, duration)
+    wear = scaling = None
+    if case.wear is not None:
+        from .scaling import ScalingProbe
+        from .wear import WearProbe
+
+        wear = WearProbe(model, state)
+        scaling = ScalingProbe.build(model, state, wear)  # /scaling: None without debris or sliding
     writer = None
     if out is not None:
         from .io.results import ResultWriter
 
-        writer = ResultWriter(out, model, state, version or __version__)
+        writer = ResultWriter(out, model, state, version or __version__,
+                              extras=[scaling] if scaling is not None else [])
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:
@@ -112,11 +120,6 @@ def run(case, out=None, *, overwrite=False, progress=None, version=None, profile
         cols = shutil.get_terminal_size((100, 20)).columns
         bar = tqdm(total=duration, unit="us", unit_scale=False, ncols=cols if cols >= 40 else 100,
                    bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} us [{elapsed}<{remaining}{postfix}]")
-    wear = None
-    if case.wear is not None:
-        from .wear import WearProbe
-
-        wear = WearProbe(model, state)
 
     def write_frame():
         if writer is not None:

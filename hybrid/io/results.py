@@ -32,9 +32,12 @@ class ResultWriter:
     model : hybrid.model.Model
     state : hybrid.state.State
     version : str
+    extras : list, optional
+        Writers of extension groups (e.g. `hybrid.scaling.ScalingProbe`): ``create(f)`` is
+        called before SWMR mode, ``frame(f, state, reactions)`` at every frame.
     """
 
-    def __init__(self, path, model, state, version):
+    def __init__(self, path, model, state, version, extras=()):
         self.path = path
         self.model = model
         f = h5py.File(path, "w", libver="latest")
@@ -93,6 +96,9 @@ class ResultWriter:
             f.create_dataset("contacts/normal_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
             f.create_dataset("contacts/tangential_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
             f.create_dataset("contacts/bodies", (0, 2), maxshape=(None, 2), dtype="i8", chunks=(4096, 2))
+        self.extras = list(extras)
+        for e in self.extras:
+            e.create(f)
         f.swmr_mode = True
         self.n_frames = 0
 
@@ -144,6 +150,8 @@ class ResultWriter:
                 ds.resize(m0 + m, axis=0)
                 ds[m0:] = rec[key]
             _grow(off, m0 + m)
+        for e in self.extras:
+            e.frame(f, state, reactions)
         self.n_frames += 1
         f.flush()
 
