@@ -148,14 +148,10 @@ class Interface:
         is_czm = np.zeros(g, bool)
         is_czm[ok] = self.law_is_czm[law[ok]]
         bonded = is_czm & (np.abs(gap) <= np.where(is_czm, self.czm_bond_gap[np.maximum(law, 0)], -1.0))
-        # one bond per node of the node side: the law applied once along a bonded face.  A
-        # sharp corner of the other side within bond_gap (the third grain's corner at a
-        # triple junction, a face end) gets a bond of zero length: it carries no force, but
-        # holds that corner's Mohr-Coulomb contact off while the interface there is intact,
-        # and breaks by the law at its own openings (docs/physics.md section 5)
+        # one bond per node of the node side: the law applied once along a bonded face
         node_side = self.body_rank[self.pt_body[st["grp_pt"]]] < self.body_rank[st["grp_body"]]
-        bonded &= node_side | self.pt_corner[st["grp_pt"]]
-        ln = np.where(node_side, ln, 0.0)
+        guard = bonded & ~node_side & self.pt_corner[st["grp_pt"]]
+        bonded &= node_side
         from .laws.czm import HIST_SIZE
 
         m = int(bonded.sum())
@@ -168,15 +164,46 @@ class Interface:
         })
         nbod = len(self.body_group)
         st["bond_key"] = st["bond_pt"] * nbod + st["bond_body"]
+        self._create_guards(st, st["grp_pt"][guard], st["grp_body"][guard])
+
+    def _create_guards(self, st, g_pt, g_body):
+        """Corner guards: a sharp corner of the far side at a bonded interface.
+
+        The contact also tests the far side's sharp corners (the third grain's corner at a
+        triple junction, a face end); at a bonded face such a corner sits at zero gap, and
+        left to Mohr-Coulomb it chatters between segments of two grains, creating energy
+        from round-off (docs/physics.md section 5).  Its contact is held off while the bond
+        of the face nearest to it (same two bodies, node on the other one) is intact: the
+        corner follows the interface it sits on, and carries nothing itself.
+        """
+        nbod = len(self.body_group)
+        x = st["x"]
+        pair = self.pt_body[st["bond_pt"]] * nbod + st["bond_body"]
+        order = np.argsort(pair, kind="stable")
+        sp = pair[order]
+        want = g_body * nbod + self.pt_body[g_pt]  # the face's bonds: node on the other body
+        lo = np.searchsorted(sp, want, side="left")
+        hi = np.searchsorted(sp, want, side="right")
+        guardian = np.full(len(g_pt), -1, np.int64)
+        for k in np.flatnonzero(hi > lo):  # set-up only: a few corners per junction
+            cand = order[lo[k]:hi[k]]
+            d = x[st["bond_pt"][cand]] - x[g_pt[k]]
+            d[:, 0] = min_image_np(d[:, 0], self.period)
+            guardian[k] = cand[np.argmin(np.einsum("ij,ij->i", d, d))]
+        keep = guardian >= 0
+        st["guard_key"] = (g_pt * nbod + g_body)[keep]
+        st["guard_bond"] = guardian[keep]
 
     def _map_bonds(self, st):
         """Groups carried by an intact bond skip the Mohr-Coulomb law (after each rebuild)."""
-        if "bond_key" not in st or not len(st["grp_pt"]):
-            st["bond_group"] = np.full(len(st.get("bond_key", ())), -1, np.int64)
-            return
         key = st["grp_key"]
-        pos = np.minimum(np.searchsorted(key, st["bond_key"]), len(key) - 1)
-        st["bond_group"] = np.where(key[pos] == st["bond_key"], pos, -1)
+        for name in ("bond", "guard"):
+            keys = st.get(f"{name}_key", np.zeros(0, np.int64))
+            if not len(st["grp_pt"]):
+                st[f"{name}_group"] = np.full(len(keys), -1, np.int64)
+                continue
+            pos = np.minimum(np.searchsorted(key, keys), len(key) - 1)
+            st[f"{name}_group"] = np.where(key[pos] == keys, pos, -1)
         self._update_skip(st)
 
     def _update_skip(self, st):
@@ -185,6 +212,10 @@ class Interface:
         bg = st["bond_group"]
         ok = bg >= 0
         st["grp_skip"][bg[ok]] = st["bond_hist"][ok, HIST_BROKEN] == 0.0
+        if "guard_group" in st:
+            gg = st["guard_group"]
+            ok = gg >= 0
+            st["grp_skip"][gg[ok]] = st["bond_hist"][st["guard_bond"][ok], HIST_BROKEN] == 0.0
 
     def deactivate_bodies(self, st, bodies):
         """Take bodies (global indices) out of the contact detection, from now on.

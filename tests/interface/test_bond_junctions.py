@@ -6,7 +6,8 @@ between the segments of two grains at round-off penetrations; the tributary chan
 the segment, the contact is then not conservative, and the energy it creates is
 proportional to the energy already there: it grew from 1e-12 to 1e-2 uJ/m within 0.04 us
 in an unloaded matrix (and the fatigue law counted the ripples until every bond broke).
-Such corners are bonded with zero length (docs/physics.md section 5).
+Such corners are guarded: their contact is held off while the nearest bond of the face they
+sit on is intact (docs/physics.md section 5).
 """
 
 import numpy as np
@@ -35,15 +36,15 @@ def _matrix_case(model="meshfree"):
     }
 
 
-def _rest_energy_after(steps, corner_bonds):
+def _rest_energy_after(steps, guards):
     scene = hybrid.build_scene(hybrid.load_case(_matrix_case()))
     m, st = scene.model, scene.state
     iface, si = m.interface, st.iface
-    corner = iface.body_rank[iface.pt_body[si["bond_pt"]]] >= iface.body_rank[si["bond_body"]]
-    assert corner.any() and np.all(si["bond_len"][corner] == 0.0)
-    if not corner_bonds:  # hand the corners back to Mohr-Coulomb: the behaviour without them
-        si["bond_hist"][corner, HIST_BROKEN] = 1.0
-        iface._update_skip(si)
+    assert len(si["guard_key"]) > 0  # the scene has far-side corners at bonded faces
+    if not guards:  # hand the corners back to Mohr-Coulomb: the behaviour without guards
+        si["guard_key"] = si["guard_key"][:0]
+        si["guard_bond"] = si["guard_bond"][:0]
+        iface.rebuild(si)
     e0 = energies(m, st)
     scene.step(steps)
     e = energies(m, st)
@@ -52,7 +53,7 @@ def _rest_energy_after(steps, corner_bonds):
 
 
 def test_bond_junctions_unloaded_matrix_stays_at_rest():
-    start, now, pn = _rest_energy_after(6000, corner_bonds=True)
+    start, now, pn = _rest_energy_after(6000, guards=True)
     # round-off of the reference state is ~5e-13 uJ/m (a grain of this matrix moving at
     # 1 mm/s carries 2e-6 uJ/m)
     assert now < max(10 * start, 1e-11), (start, now)
@@ -61,15 +62,27 @@ def test_bond_junctions_unloaded_matrix_stays_at_rest():
 
 def test_bond_junctions_chatter_without_corner_bonds():
     """The control: the same matrix with its junction corners left to Mohr-Coulomb."""
-    start, now, pn = _rest_energy_after(6000, corner_bonds=False)
+    start, now, pn = _rest_energy_after(6000, guards=False)
     assert now > 1e3 * start, (start, now)
 
 
-def test_bond_junctions_zero_length_bonds_carry_no_force():
-    """Corner bonds hold off the corner's contact but the face still carries p(d) L once."""
+def test_bond_junctions_guards_follow_their_bond():
+    """A guard holds its corner's contact off exactly while its bond is intact; the bonds
+    themselves are the node side's only (the law applied once along a face)."""
     scene = hybrid.build_scene(hybrid.load_case(_matrix_case()))
-    st = scene.state.iface
-    node_side = scene.model.interface.body_rank[scene.model.interface.pt_body[st["bond_pt"]]] \
-        < scene.model.interface.body_rank[st["bond_body"]]
-    assert np.all(st["bond_len"][~node_side] == 0.0)
-    assert np.all(st["bond_len"][node_side] >= 0.0)
+    iface, si = scene.model.interface, scene.state.iface
+    rank = iface.body_rank
+    assert np.all(rank[iface.pt_body[si["bond_pt"]]] < rank[si["bond_body"]])
+    nbod = len(iface.body_group)
+    g_pt, g_body = si["guard_key"] // nbod, si["guard_key"] % nbod
+    assert np.all(iface.pt_corner[g_pt]) and np.all(rank[iface.pt_body[g_pt]] > rank[g_body])
+    b = si["guard_bond"]
+    # the guard's bond is on the same two bodies, node on the other one
+    assert np.all(iface.pt_body[si["bond_pt"][b]] == g_body)
+    assert np.all(si["bond_body"][b] == iface.pt_body[g_pt])
+    gg = si["guard_group"]
+    assert np.all(si["grp_skip"][gg[gg >= 0]])
+    k = int(np.flatnonzero(gg >= 0)[0])
+    si["bond_hist"][b[k], HIST_BROKEN] = 1.0
+    iface._update_skip(si)
+    assert not si["grp_skip"][gg[k]]
