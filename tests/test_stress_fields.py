@@ -281,14 +281,13 @@ def test_stress_fields_continuous_across_bonded_grains():
     assert np.abs(d["von_mises"] - P * np.sqrt(1 - NU + NU**2)).max() < 0.01 * P
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "interface: at a shared corner of a bonded face the node side's corner point lies at "
-    "distance 0 from both segments of the other body that meet there; the projecting search "
-    "(kernels/contact.py group_geometry) takes the first, the face perpendicular to the "
-    "bonded one, and the corner's bond gets tributary 0: the face carries 0.875 of its "
-    "length at h = 0.125 µm and the nodal stress at the interface corners is off by ~50 %"))
 def test_stress_fields_continuous_across_grains_sharing_an_edge():
-    """The same pair with the faces coinciding (corners shared, as in a Voronoi matrix)."""
+    """The same pair with the faces coinciding (corners shared, as in a Voronoi matrix).
+
+    The node side's corner point lies at distance 0 from both segments of the other body
+    that meet there; its bond must be made with the segment that faces it (a bond with the
+    perpendicular side got tributary 0, the face carried 0.875 of its length at
+    h = 0.125 µm and the nodal stress at the interface corners was off by ~50 %)."""
     bodies, contacts, loads = _grain_pair_case(0.0)
     sc = _scene(bodies, DAMPED, contacts, loads)
     comp, st = _component(sc, "meshfree")

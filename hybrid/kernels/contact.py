@@ -245,6 +245,19 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         cbest = -1
         cbd = np.inf
         cxi = 0.0
+        bscore = -2.0
+        tix = 0.0
+        tiy = 0.0
+        if mode == PROJECTING and seg_of_a[i] >= 0 and seg_of_b[i] >= 0:
+            # the point's own boundary direction: a bond is made with the segment that faces
+            # it (the most anti-parallel of those at the same distance), not with the side of
+            # a grain whose corner it shares
+            tix = min_image(x[seg[seg_of_a[i], 1], 0] - x[seg[seg_of_b[i], 0], 0], period)
+            tiy = x[seg[seg_of_a[i], 1], 1] - x[seg[seg_of_b[i], 0], 1]
+            tl = np.sqrt(tix * tix + tiy * tiy)
+            if tl > 0.0:
+                tix /= tl
+                tiy /= tl
         for c in range(grp_start[g], grp_start[g + 1]):
             s = cand_seg[c]
             a = seg[s, 0]
@@ -271,7 +284,18 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
                 continue
             cr = rx * dy - ry * dx
             d2 = cr * cr / l2
-            if d2 < bd:
+            if mode == PROJECTING:
+                # ties (a point at a vertex shared by two segments, 1e-5 of a segment):
+                # the segment that faces the point
+                score = -(tix * dx + tiy * dy) / np.sqrt(l2)
+                tie = 1e-10 * l2
+                closer = d2 < bd - tie
+                if closer or (d2 <= bd + tie and score > bscore + 1e-6):
+                    bd = d2 if closer else min(bd, d2)
+                    best = s
+                    bxi = xi
+                    bscore = score
+            elif d2 < bd:
                 bd = d2
                 best = s
                 bxi = xi
