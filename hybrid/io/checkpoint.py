@@ -15,7 +15,8 @@ import numpy as np
 __all__ = ["save_checkpoint", "load_checkpoint"]
 
 #: 2: the contact history g_hist has 7 columns and groups carry g_vtx, g_grad
-_SCHEMA = 2
+#: 3: meshfree states carry body_ejected, bonded interfaces their corner guards
+_SCHEMA = 3
 
 
 def save_checkpoint(path, scene):
