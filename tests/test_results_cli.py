@@ -97,12 +97,21 @@ def test_cli_plot(tmp_path):
     assert out.stat().st_size > 10000
 
 
-@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "cases", "*.toml"))))
+#: full-scale cases: built and run for about 20 steps, in the slow suite only (the paper's
+#: cell has 4.6e5 meshfree nodes and takes a minute to build)
+FULL_SCALE = {"wear_paper.toml"}
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.slow) if os.path.basename(p) in FULL_SCALE else p
+    for p in sorted(glob.glob(os.path.join(ROOT, "cases", "*.toml")))])
 def test_cases_run_briefly(path, tmp_path):
     """Every case in cases/ builds and runs a few frames."""
     case = tomllib.load(open(path, "rb"))
     case["run"]["duration"] = min(case["run"]["duration"], 20 * case["run"].get("output_interval", 1e9),
                                   case["run"]["duration"] * 0.05)
+    if os.path.basename(path) in FULL_SCALE:
+        case["run"]["duration"] = 1e-4  # about 20 steps
     case["run"]["output_interval"] = case["run"]["duration"] / 4
     res = hybrid.run(hybrid.load_case(case, base_dir=os.path.dirname(path)), out=tmp_path / "c.h5")
     assert res.stats["completed"]
