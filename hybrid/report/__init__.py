@@ -40,6 +40,24 @@ def _summary(ph, res):
             "notes": ph["notes"]}
 
 
+def _compaction(res, log):
+    """The compaction check (hybrid.report.compaction), logged in one line; None if the
+    case has no sliding workpiece or sliding starts before the first frame."""
+    import tomllib
+
+    from .compaction import compaction_check
+
+    wear = tomllib.loads(str(res.f.attrs["case"])).get("wear", {})
+    c = compaction_check(res, wear.get("debris", "debris"))
+    if c is not None and c["sliding_starts_us"] > 0:
+        lev = f", h_d {c['h_d']:.3g} um, h_w {c['h_w']:.3g} um" if "h_d" in c else ""
+        log(f"compaction: at t = {c['t_us']:.4g} us (sliding starts at {c['sliding_starts_us']:.4g} us) "
+            f"the workpiece's normal speed is {c['workpiece_normal_speed']:.3g} m/s, the debris' kinetic "
+            f"energy {c['debris_kinetic_energy']:.3g} uJ/m = {c['ke_over_work']:.2e} of the external "
+            f"work{lev}")
+    return c
+
+
 def make_report(path, outdir, times=None, movie=False, every=None, log=print):
     """Write the figures of a result file into ``outdir`` (created if missing).
 
@@ -79,9 +97,11 @@ def make_report(path, outdir, times=None, movie=False, every=None, log=print):
             return files[-1]
 
         n = res.n_frames
+        comp = _compaction(res, log)
         if all(res.has(f"wear/{k}") for k in ("h_d", "h_w")):
             ph = plot_wear(plt, t, res.f["wear/h_d"][:n], res.f["wear/h_w"][:n], out("wear.png"))
             summary = _summary(ph, res)
+            summary["compaction"] = comp
             with open(out("summary.json"), "w") as fh:
                 json.dump(summary, fh, indent=2)
             if ph["rate"] is not None:
