@@ -7,7 +7,7 @@ to the paper's Table 2, and the wall time per step (with the step dt and what th
 cost) for two stages: the compaction as the case starts it, and sliding (the same scene with
 the workpiece already sliding at its final velocity and no damper, so that the step is timed
 with the debris moving at the sliding speed). The compaction's own duration is the case's
-(the damper release time); its wall time is projected from the measured cost per step.
+(the time its sliding velocity starts to rise); its wall time is projected from the measured cost per step.
 Nothing here is a test: the figures depend on the machine and its load.
 """
 
@@ -39,7 +39,7 @@ def _time_steps(scene, n):
 
 
 def _sliding(case):
-    """The same case with the workpiece sliding from t = 0 and no damper."""
+    """The same case with the workpiece sliding from t = 0 under its full load, no damper."""
     c = copy.deepcopy(case)
     loads = []
     for ld in c["loads"]:
@@ -47,6 +47,8 @@ def _sliding(case):
             continue
         if "velocity_table" in ld:
             ld = {"body": ld["body"], "velocity": [ld["velocity_table"][-1][1], "free"]}
+        if "force_table" in ld:
+            ld = {"body": ld["body"], "force": ld["force_table"][-1][1:]}
         loads.append(ld)
     c["loads"] = loads
     return c
@@ -77,10 +79,13 @@ def main(argv=None):
     for k, ref in TABLE2.items():
         print(f"  {k:4s} {w[k]:8.4f} / {ref:.4f}")
     duration = float(raw["run"]["duration"])
-    release = max((row[0] for ld in raw.get("loads", []) for row in ld.get("damper_table", [])), default=0.0)
+    from hybrid.report.compaction import sliding_start
+
+    found = sliding_start(raw)
+    release = found[1] if found else 0.0
     per, dt = _time_steps(scene, args.steps)
     print(f"compaction: {1e3 * per:.1f} ms/step, dt {dt:.3g} us (critical {st.dt_critical:.3g} us); "
-          f"{release:g} us of compaction = {release / dt:.3g} steps = {release / dt * per / 3600:.1f} h")
+          f"{release:g} us of compaction and load ramp = {release / dt:.3g} steps = {release / dt * per / 3600:.1f} h")
     del scene
     scene = hybrid.build_scene(hybrid.load_case(_sliding(raw), base_dir=base_dir))
     per_s, dt_s = _time_steps(scene, args.steps)
