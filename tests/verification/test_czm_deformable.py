@@ -82,7 +82,16 @@ def dcb_case(E=2110.0, nu=0.3, h=1.0, length=16.0, spacing=0.25, v=0.05, duratio
 def test_czm_dcb_force_follows_beam_theory():
     """Once the crack has grown past a = 10 h: P = (1/a) sqrt(E' G_c h^3 / 12), i.e. with the
     opening of the load points Delta = 2 P a^3 / (3 E' I), P = sqrt(2 (E' G_c I)^1.5 /
-    (3 E' I Delta)), I = h^3 / 12; P from the reaction of the opening load."""
+    (3 E' I Delta)), I = h^3 / 12; P from the reaction of the opening load.
+
+    The crack grows bond by bond, and each bond that lets go sends a wave through the arms:
+    the reaction of one step scatters by +-14 % about beam theory (measured on this
+    machine, and by how much depends on round-off: -19 % at one point with another build
+    of the kernels), and the mean over 500 steps still swings by +-10 % with the arms'
+    vibration (its sign changes every 2-3 blocks of 500 steps).  Beam theory is
+    quasi-static, so P is the mean reaction over 2500 steps (a running mean of 5 blocks of
+    500, about one period of that swing), compared with the theory's mean over the same
+    steps."""
     from hybrid.runner import load_reactions
 
     case, Ep, Gc, h, v = dcb_case()
@@ -92,11 +101,14 @@ def test_czm_dcb_force_follows_beam_theory():
     I = h ** 3 / 12
     rows = []
     while sc.state.t < case["run"]["duration"]:
-        sc.step(500)
+        t0 = sc.state.t
+        P = 0.0
+        for _ in range(500):
+            sc.step(1)
+            P += load_reactions(sc.model, sc.state)[1, 1] / 500
         broken = st["bond_hist"][:, 5] > 0
         a = float(xb[broken].max()) if broken.any() else 0.0
-        P = load_reactions(sc.model, sc.state)[1, 1]
-        Delta = 2 * v * sc.state.t
+        Delta = v * (t0 + sc.state.t)  # 2 v t at the block's mean time
         rows.append((sc.state.t, Delta, a, P, np.sqrt(2 * (Ep * Gc * I) ** 1.5 / (3 * Ep * I * Delta)),
                      np.sqrt(Ep * Gc * I) / a if a > 0 else np.nan))
         if a >= 12.0 * h:
@@ -105,8 +117,12 @@ def test_czm_dcb_force_follows_beam_theory():
     print("\n t us  Delta um  a um   P N/m  P(Delta)  P(a)")
     for r in rows[::8]:
         print(" ".join(f"{x:8.4f}" for x in r))
-    grown = rows[rows[:, 2] >= 10.0 * h]
+    win = 5
+    kernel = np.ones(win) / win
+    mean = np.column_stack([np.convolve(rows[:, c], kernel, mode="valid") for c in range(rows.shape[1])])
+    mean[:, 2] = rows[win - 1:, 2]  # the crack length at the window's end
+    grown = mean[mean[:, 2] >= 10.0 * h]
     assert len(grown) > 0
     err = grown[:, 3] / grown[:, 4] - 1
-    print("relative error of P against beam theory (a >= 10 h):", err)
+    print("relative error of the mean P over 2500 steps against beam theory (a >= 10 h):", err)
     assert np.all(np.abs(err) < 0.10)
