@@ -43,12 +43,9 @@ def _summary(ph, res):
 def _compaction(res, log):
     """The compaction check (hybrid.report.compaction), logged in one line; None if the
     case has no sliding workpiece or sliding starts before the first frame."""
-    import tomllib
-
     from .compaction import compaction_check
 
-    wear = tomllib.loads(str(res.f.attrs["case"])).get("wear", {})
-    c = compaction_check(res, wear.get("debris", "debris"))
+    c = compaction_check(res)
     if c is not None and c["sliding_starts_us"] > 0:
         lev = f", h_d {c['h_d']:.3g} um, h_w {c['h_w']:.3g} um" if "h_d" in c else ""
         log(f"compaction: at t = {c['t_us']:.4g} us (sliding starts at {c['sliding_starts_us']:.4g} us) "

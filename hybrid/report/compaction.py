@@ -17,14 +17,17 @@ from ..units import density_to_internal
 __all__ = ["sliding_start", "compaction_check"]
 
 
-def sliding_start(case):
+def sliding_start(case, body=None):
     """(workpiece body, time µs at which its imposed x velocity starts to rise) or None.
 
-    The workpiece is the first body whose ``velocity`` or ``velocity_table`` load imposes a
-    non-zero x component (as in ``hybrid.scaling.find_workpiece``); with a constant
-    ``velocity`` the sliding starts at t = 0.
+    ``body`` given (the workpiece ``hybrid.scaling.find_workpiece`` chose when the run was
+    set up, in ``/scaling``): that body's loads only.  Otherwise the first body whose
+    ``velocity`` or ``velocity_table`` load imposes a non-zero x component, the same rule
+    for a file without ``/scaling``.  With a constant ``velocity`` sliding starts at t = 0.
     """
     for ld in case.get("loads", []):
+        if body is not None and ld["body"] != body:
+            continue
         if "velocity" in ld and not isinstance(ld["velocity"][0], str) and ld["velocity"][0] != 0:
             return ld["body"], 0.0
         rows = ld.get("velocity_table")
@@ -38,8 +41,12 @@ def sliding_start(case):
     return None
 
 
-def compaction_check(res, debris_group="debris"):
+def compaction_check(res):
     """dict of the state at the last frame at or before the start of sliding, or None.
+
+    The workpiece and the debris group are those the run's scaling numbers used
+    (``/scaling`` attributes, ``hybrid.scaling``); a file without them takes the first
+    sliding body and the group "debris".
 
     Keys: ``t_us`` (the frame's time), ``sliding_starts_us``, ``workpiece_normal_speed``
     (m/s), ``debris_kinetic_energy`` and ``external_work`` (µJ/m), ``ke_over_work``,
@@ -47,7 +54,9 @@ def compaction_check(res, debris_group="debris"):
     """
     f = res.f
     case = tomllib.loads(str(f.attrs["case"]))
-    found = sliding_start(case)
+    sc = dict(f["scaling"].attrs) if "scaling" in f else {}
+    debris_group = str(sc.get("debris_group", "debris"))
+    found = sliding_start(case, sc.get("workpiece"))
     if found is None or f"bodies/{found[0]}/velocity" not in f:
         return None
     wp, t_s = found
