@@ -73,7 +73,7 @@ class Case:
 
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
-                      "gravity"), required=("duration",))
+                      "gravity", "checkpoint_interval", "max_energy_error"), required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
     if dt != "auto":
@@ -86,6 +86,8 @@ def _run(w, t):
         "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
         "periodic_x": get_real(w, t, "periodic_x", None, gt=0),
         "gravity": get_vec2(w, t, "gravity", (0.0, 0.0)),
+        "checkpoint_interval": get_real(w, t, "checkpoint_interval", None, gt=0),
+        "max_energy_error": get_real(w, t, "max_energy_error", 0.05, gt=0),
     }
 
 
