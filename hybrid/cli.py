@@ -13,21 +13,24 @@ __all__ = ["main"]
 def _cmd_run(args):
     import warnings
 
+    from .guard import StabilityWarning
     from .runner import run
     from .scaling import ScalingWarning
 
     shown = warnings.showwarning
+    ours = (ScalingWarning, StabilityWarning)
 
-    def show(message, category, *rest, **kw):  # scaling warnings: one line on stderr
-        if issubclass(category, ScalingWarning):
+    def show(message, category, *rest, **kw):  # our warnings: one line on stderr
+        if issubclass(category, ours):
             print(f"hybrid: warning: {message}", file=sys.stderr)
         else:
             shown(message, category, *rest, **kw)
 
     with warnings.catch_warnings():
-        warnings.simplefilter("always", ScalingWarning)
+        for cat in ours:
+            warnings.simplefilter("always", cat)
         warnings.showwarning = show
-        res = run(args.case, out=args.output, overwrite=args.overwrite,
+        res = run(args.case, out=args.output, overwrite=args.overwrite, resume=args.resume,
                   progress=False if args.quiet else None, profile=args.profile)
     s = res.stats
     if res.profile:
@@ -60,6 +63,12 @@ def _cmd_info(args):
     if e:
         print("energy (uJ/m)   " + ", ".join(f"{k} {v:.6g}" for k, v in e.items()))
     print(f"energy balance  max |change| / max energy = {s['balance_error']:.3e}")
+    from .io.checkpoint import checkpoint_path, read_position
+
+    ck = read_position(checkpoint_path(args.result))
+    if ck is not None:
+        print(f"checkpoint      {checkpoint_path(args.result)} at t = {ck['t']:.6g} us, step {ck['step']} "
+              f"(hybrid run CASE -o {args.result} --resume goes on from it)")
     from .scaling import summary_lines
 
     for line in summary_lines(args.result):
@@ -113,6 +122,9 @@ def main(argv=None):
     r.add_argument("case")
     r.add_argument("-o", "--output", required=True, help="result file (.h5)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing result file")
+    r.add_argument("--resume", action="store_true", help="go on from the checkpoint beside the result "
+                   "file (OUTPUT.checkpoint) and append to it; the case may change only [run] "
+                   "duration, checkpoint_interval, max_energy_error, dt, dt_safety")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
     r.add_argument("--profile", action="store_true", help="print the wall time of every component and phase of the step")
     r.set_defaults(func=_cmd_run)
@@ -141,7 +153,7 @@ def main(argv=None):
     args = p.parse_args(argv)
     from .errors import CaseError
     from .io.frames import ResultFileError
-    from .runner import SimulationError
+    from .errors import RunInterrupted, SimulationError
 
     try:
         return args.func(args)
@@ -151,6 +163,9 @@ def main(argv=None):
     except ResultFileError as e:
         print(f"hybrid: {e}", file=sys.stderr)
         return 2
+    except RunInterrupted as e:
+        print(f"hybrid: {e}", file=sys.stderr)
+        return 128 + int(e.signal)
     except SimulationError as e:
         print(f"hybrid: {e}", file=sys.stderr)
         return 3

@@ -1,6 +1,6 @@
 """Errors a user sees: one line, naming the file, the table, the key and the value."""
 
-__all__ = ["CaseError"]
+__all__ = ["CaseError", "SimulationError", "RunInterrupted"]
 
 
 class CaseError(ValueError):
@@ -52,3 +52,21 @@ class CaseError(ValueError):
             self.file = file
             self.args = (self.line(),)
         return self
+
+
+class SimulationError(RuntimeError):
+    """The run could not go on; the result file keeps every frame written (/stats
+    completed = false) and, when the run has a result file, a checkpoint says where to resume."""
+
+
+class RunInterrupted(SimulationError):
+    """SIGINT or SIGTERM: the run stopped after its current step and wrote a checkpoint.
+
+    Attributes
+    ----------
+    signal : int, the signal's number (the command line exits with 128 + signal)
+    """
+
+    def __init__(self, message, signal):
+        super().__init__(message)
+        self.signal = signal

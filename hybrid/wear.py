@@ -134,11 +134,14 @@ class WearProbe:
             d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
         area = 0.5 * np.bincount(seg_body, weights=a[:, 0] * d[:, 1] - a[:, 1] * d[:, 0],
                                  minlength=len(bg))
-        self.radius = np.sqrt(np.abs(area) / np.pi)
-        spacing = np.median(np.linalg.norm(d, axis=1)) if len(iface.seg) else 1.0
-        self.step = 0.5 * spacing
         w = state.wear  # the probe's memory lives in the state (checkpoints carry it)
         self.w = w
+        if "radius" not in w:  # sizes of the t = 0 state (a resumed run reads them back)
+            spacing = np.median(np.linalg.norm(d, axis=1)) if len(iface.seg) else 1.0
+            w["radius"] = np.sqrt(np.abs(area) / np.pi)
+            w["sample_step"] = np.array([0.5 * spacing])
+        self.radius = w["radius"]
+        self.step = float(w["sample_step"][0])
         if "removed" not in w:
             w["removed"] = np.zeros(len(bg), bool)
             w["broke_at"] = np.full((len(bg), 2), np.nan)

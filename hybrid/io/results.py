@@ -1,8 +1,13 @@
-"""HDF5 result files, schema v1 (CASE_FORMAT.md): written frame by frame, SWMR-readable.
+"""HDF5 result files, schema v1 (CASE_FORMAT.md): written frame by frame, crash-safe.
 
 Every dataset exists from the start and grows along its first axis; the file is flushed
-after every frame, so a crash loses at most the frames since the last flush and a reader
-may follow the run with ``h5py.File(path, "r", swmr=True)``.
+after every frame.  It is written in the HDF5 1.8 file format (``libver="v108"``) without
+HDF5's file locks: that format keeps no "open for writing" mark in the file, so a run
+killed at any moment (even SIGKILL) leaves a file that plain ``h5py.File(path)``, h5dump
+and ParaView open, holding every frame up to the last flush, and a reader may follow a
+running file (plainly or with ``swmr=True``).  Between frames the writer makes no HDF5
+call, so the file on disk is the last flushed one; only a kill during the flush of a
+frame itself (milliseconds) can leave that one frame half-written.
 """
 
 import os
@@ -34,13 +39,21 @@ class ResultWriter:
     version : str
     extras : list, optional
         Writers of extension groups (e.g. `hybrid.scaling.ScalingProbe`): ``create(f)`` is
-        called before SWMR mode, ``frame(f, state, reactions)`` at every frame.
+        called when the file is made, ``frame(f, state, reactions)`` at every frame.
+    resume : int, optional
+        Reopen the existing file of an interrupted run instead, cut every growing dataset
+        back to its first ``resume`` frames (those of the checkpoint) and go on from there;
+        the root attribute ``case`` takes the resumed case's text.
     """
 
-    def __init__(self, path, model, state, version, extras=()):
+    def __init__(self, path, model, state, version, extras=(), resume=None):
         self.path = path
         self.model = model
-        f = h5py.File(path, "w", libver="latest")
+        self.extras = list(extras)
+        if resume is not None:
+            self._reopen(path, model, version, int(resume))
+            return
+        f = h5py.File(path, "w", libver="v108", locking=False)
         self.f = f
         case = model.case
         f.attrs["schema_version"] = 1
@@ -96,11 +109,54 @@ class ResultWriter:
             f.create_dataset("contacts/normal_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
             f.create_dataset("contacts/tangential_force", (0,), maxshape=(None,), dtype="f8", chunks=(4096,))
             f.create_dataset("contacts/bodies", (0, 2), maxshape=(None, 2), dtype="i8", chunks=(4096, 2))
-        self.extras = list(extras)
         for e in self.extras:
             e.create(f)
-        f.swmr_mode = True
+        f.flush()
         self.n_frames = 0
+
+    def _bind(self, f):
+        """Dataset handles of an existing file (the layout ``__init__`` creates)."""
+        self.rigid = self.model.component("rigid")
+        self.rigid_ds = [{key: f[f"bodies/{name}/{key}"] for key in
+                          ("position", "velocity", "angle", "angular_velocity", "force")}
+                         for name in (self.rigid.names if self.rigid is not None else [])]
+        self.node_ds = {}
+        if "nodes" in f:
+            for group, g in f["nodes"].items():
+                for key, ds in g.items():
+                    if isinstance(ds, h5py.Dataset) and ds.maxshape[0] is None:
+                        self.node_ds[(group, key)] = ds
+        self.load_ds = [f[f"loads/{k}/reaction"] for k in range(len(self.model.case.loads))]
+        self.wear_ds = {key: f[f"wear/{key}"] for key in ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected")
+                        if self.model.case.wear is not None}
+        self.contacts = "contacts" in f
+
+    def _reopen(self, path, model, version, n):
+        f = h5py.File(path, "a", libver="v108", locking=False)
+        self.f = f
+        have = len(f["time"])
+        if have < n:
+            f.close()
+            raise ValueError(f"{path}: {have} frames, the checkpoint needs {n}: the file is not "
+                             "the one the checkpoint was written with")
+        self._bind(f)
+        m = int(f["contacts/offset"][n]) if self.contacts else 0
+        growing = []
+        f.visititems(lambda name, ob: growing.append((name, ob))
+                     if isinstance(ob, h5py.Dataset) and ob.maxshape and ob.maxshape[0] is None else None)
+        for name, ds in growing:
+            if name == "contacts/offset":
+                ds.resize(n + 1, axis=0)
+            elif name.startswith("contacts/"):
+                ds.resize(m, axis=0)
+            else:
+                ds.resize(n, axis=0)
+        if "stats" in f:
+            del f["stats"]
+        f.attrs["case"] = model.case.text
+        f.attrs["hybrid_version"] = version
+        f.flush()
+        self.n_frames = n
 
     def frame(self, state, energies, reactions, wear=None):
         """Append one frame.

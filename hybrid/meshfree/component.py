@@ -248,8 +248,7 @@ class MeshfreeComponent(Component):
         st["time"][0] = t
         kern = mls_internal_forces_parallel if self._parallel else mls_internal_forces
         kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], f, st["_bad"])
-        if st["_bad"][0]:
-            raise FloatingPointError(f"meshfree: material inverted (J <= 0) at {st['_bad'][0]} Gauss points at t = {t} us")
+        # st["_bad"][0] > 0: inverted material (NaN stress); the runner's guard reads it
         if self.gravity.any() or self.body_damp.any():
             mls_body_forces(self.node_m, st["node_v"], self.gravity[0], self.gravity[1], self.node_damp, f)
         ld = self.load
@@ -402,6 +401,25 @@ class MeshfreeComponent(Component):
         from hybrid.meshfree.cells import node_cells
 
         return node_cells(self)
+
+    def gauss_inverted(self, st):
+        """(Gauss point within its body, global body) of the first Gauss point with J <= 0,
+        or None (the instability guard's report; numpy, called once when the flag is up)."""
+        u = st["node_u"][self.gp_nbr.astype(np.int64)]
+        d = self.gp_dphi.astype(np.float64)
+        start = self.gp_ptr[:-1]
+        F = np.stack([np.add.reduceat(u[:, i] * d[:, j], start) if len(start) else np.zeros(0)
+                      for i in range(2) for j in range(2)], axis=1)
+        empty = np.diff(self.gp_ptr) == 0
+        F[empty] = 0.0
+        with np.errstate(invalid="ignore"):
+            J = (1.0 + F[:, 0]) * (1.0 + F[:, 3]) - F[:, 1] * F[:, 2]
+        with np.errstate(invalid="ignore"):
+            bad = np.flatnonzero((J <= 0.0) & np.isfinite(J) & ~empty)
+        if not len(bad):
+            return None
+        k = int(np.searchsorted(self.body_gp, bad[0], side="right")) - 1
+        return int(bad[0] - self.body_gp[k]), int(self.body_index[k])
 
     def set_parallel(self, on=True):
         """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""
