@@ -84,7 +84,9 @@ def _largest(model, state, which):
 def _context(model, state):
     v, vw = _largest(model, state, 1)
     f, fw = _largest(model, state, 2)
-    return (f"; largest force {f:.4g} N/m ({fw}), largest velocity {v:.4g} m/s ({vw}); "
+    fs = f"{f:.4g} N/m ({fw})" if f > 0 else "0 N/m"
+    vs = f"{v:.4g} m/s ({vw})" if v > 0 else "0 m/s"
+    return (f"; largest force {fs}, largest velocity {vs}; "
             f"dt = {state.dt:.4g} us, critical step {state.dt_critical:.4g} us")
 
 
