@@ -274,3 +274,17 @@ def test_no_dynamic_bound_says_which_step(tmp_path):
                         "rectangle": [0, 0, 1, 1], "node_spacing": 0.5, "fixed": True}]}
     with pytest.warns(StabilityWarning, match=r"no spring, contact or damper bounds the step: dt = 0.005 us \(the output interval\)"):
         hybrid.run(case)
+
+
+def test_info_names_the_checkpoint_and_refuses_one(tmp_path):
+    case = _every_kind(tmp_path, duration=0.002)
+    out = str(tmp_path / "r.h5")
+    assert _hybrid("run", case, "-o", out, "-q").returncode == 0
+    r = _hybrid("info", out)
+    assert r.returncode == 0 and "checkpoint" in r.stdout and "t = 0.002 us" in r.stdout
+    r = _hybrid("info", checkpoint_path(out))
+    assert r.returncode == 2 and "a checkpoint, not a result file" in r.stderr
+    junk = tmp_path / "junk.h5"
+    junk.write_text("not hdf5")
+    r = _hybrid("info", str(junk))
+    assert r.returncode == 2 and "not a result file" in r.stderr and "Traceback" not in r.stderr

@@ -237,9 +237,18 @@ def read_summary(path):
     -------
     dict
     """
+    from .frames import ResultFileError
+
     if not os.path.exists(path):
         raise FileNotFoundError(path)
+    if not os.path.isfile(path) or not h5py.is_hdf5(path):
+        raise ResultFileError(f"{path}: not a result file (not HDF5)")
     with h5py.File(path, "r", swmr=True) as f:
+        if "checkpoint_schema" in f.attrs:
+            raise ResultFileError(f"{path}: a checkpoint, not a result file (hybrid run CASE -o "
+                                  "RESULT.h5 --resume goes on from the checkpoint beside RESULT.h5)")
+        if "schema_version" not in f.attrs or "time" not in f:
+            raise ResultFileError(f"{path}: not a result file (no schema_version attribute or /time)")
         t = f["time"][:]
         e = {k: f[f"energy/{k}"][:] for k in ENERGY_KEYS}
         stats = dict(f["stats"].attrs) if "stats" in f else {}
