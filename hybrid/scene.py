@@ -137,24 +137,29 @@ def build_scene(case, extra_components=()):
 
 
 def _check_overlap(model, state):
-    """Refuse bodies that interpenetrate at t = 0 (pairs of groups that interact)."""
-    iface = model.interface
-    st = state.iface
-    if not iface.active or len(st["grp_pt"]) == 0:
-        return
-    from .kernels.contact import CONTACT, group_geometry
+    """Refuse bodies that interpenetrate at t = 0 (pairs of groups that interact).
 
-    g = len(st["grp_pt"])
-    seg = np.full(g, -1, np.int64)
-    xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
-    group_geometry(st["x"], iface.seg, iface.seg_of_a, iface.seg_of_b, iface.pt_weight, iface.seg_half0, st["grp_start"], st["grp_pt"],
-                   st["cand_seg"], iface.period, CONTACT, seg, xi, gap, ln, nrm, np.zeros(g, bool),
-                   np.zeros(g, bool))
+    Every boundary point is tested against every other body its group interacts with (any
+    law, bonded pairs included), however deep it lies (``hybrid.kernels.overlap``); a point
+    deeper than 1 % of the contact skin is an overlap, a shallower one a preload
+    (docs/physics.md, "Overlap at t = 0").
+    """
+    iface = model.interface
+    if not iface.active or len(iface.seg) == 0:
+        return
+    from .kernels.overlap import point_overlaps
+
+    x = state.iface["x"]
+    other = np.empty(len(x), np.int64)
+    depth = np.empty(len(x))
+    point_overlaps(x, iface.seg, iface.pt_body, iface.body_group, iface.pair_law, iface.period, other, depth)
     tol = 0.01 * iface.skin  # deeper than 1 % of the skin: a real overlap, not a preload
-    bad = np.flatnonzero((seg >= 0) & (gap < -tol) & ~st["grp_skip"])
-    if len(bad):
-        k = bad[np.argmin(gap[bad])]
-        a = model.body_names[iface.pt_body[st["grp_pt"][k]]]
-        b = model.body_names[st["grp_body"][k]]
-        raise CaseError(f"bodies {a!r} and {b!r} overlap at t = 0 by {-gap[k]:.3g} um",
+    k = int(np.argmax(depth))
+    if depth[k] > tol:
+        body = iface.pt_body[k]
+        a = model.body_names[body]
+        b = model.body_names[other[k]]
+        node = int(np.count_nonzero(iface.pt_body[:k] == body))
+        raise CaseError(f"bodies {a!r} and {b!r} overlap at t = 0 by {depth[k]:.3g} um (node {node} of {a!r}, "
+                        f"at ({x[k, 0]:.6g}, {x[k, 1]:.6g}), is inside {b!r})",
                         file=model.case.path, table="bodies", key="name", value=a)
