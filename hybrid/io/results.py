@@ -137,8 +137,10 @@ class ResultWriter:
         have = len(f["time"])
         if have < n:
             f.close()
-            raise ValueError(f"{path}: {have} frames, the checkpoint needs {n}: the file is not "
-                             "the one the checkpoint was written with")
+            from ..errors import CaseError
+
+            raise CaseError(f"{have} frames, the checkpoint needs {n}: the result file is not "
+                            "the one the checkpoint was written with", path)
         self._bind(f)
         m = int(f["contacts/offset"][n]) if self.contacts else 0
         growing = []
