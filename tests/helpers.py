@@ -1,6 +1,7 @@
 """Small builders of case dicts shared by the tests."""
 
 import copy
+import os
 
 import numpy as np
 
@@ -36,3 +37,102 @@ def crossing_time(t, y, level):
     s = np.sign(y - level)
     k = np.flatnonzero(s[1:] != s[:-1])
     return t[k] + (level - y[k]) * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
+
+
+def _first_value_difference(a, b):
+    """None when ``a`` and ``b`` (dataset or attribute values) are the same, else why not:
+    type, shape, dtype, then values (NaN equal to NaN, -0.0 not equal to 0.0)."""
+    if isinstance(a, (bytes, str)) or isinstance(b, (bytes, str)):
+        if type(a) is type(b) and a == b:
+            return None
+        if type(a) is not type(b):
+            return f"{type(a).__name__} != {type(b).__name__}"
+        k = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
+        return f"strings differ from character {k}: {a[max(0, k - 20):k + 40]!r} != {b[max(0, k - 20):k + 40]!r}"
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape:
+        return f"shape {a.shape} != {b.shape}"
+    if a.dtype != b.dtype:
+        return f"dtype {a.dtype} != {b.dtype}"
+    if a.dtype.kind in "fc":
+        same = (a == b) | (np.isnan(a) & np.isnan(b))
+        if a.dtype.kind == "f":
+            same &= np.isnan(a) | (np.signbit(a) == np.signbit(b))
+    elif a.dtype.kind == "V":  # compound: compare the bytes of each element
+        same = np.array([x.tobytes() == y.tobytes() for x, y in zip(a.ravel(), b.ravel())],
+                        dtype=bool).reshape(a.shape)
+    else:
+        same = np.asarray(a == b, dtype=bool)
+        if same.shape != a.shape:  # object arrays compared element by element
+            same = np.array([x == y for x, y in zip(a.ravel(), b.ravel())], dtype=bool).reshape(a.shape)
+    if same.all():
+        return None
+    k = np.unravel_index(int(np.flatnonzero(~same.ravel())[0]), a.shape) if a.shape else ()
+    n = int((~same).sum())
+    va, vb = (v.item() if a.dtype.kind in "biufc" else v for v in (a[k], b[k]))
+    return f"{n} of {a.size} values differ, first at index {tuple(int(i) for i in k)}: {va!r} != {vb!r}"
+
+
+def _only(ka, kb):
+    a, b = sorted(set(ka) - set(kb)), sorted(set(kb) - set(ka))
+    return ", ".join(([f"only in the first {a}"] if a else []) + ([f"only in the second {b}"] if b else []))
+
+
+def assert_same_results(path_a, path_b, ignore=("/stats/wall_time_s",)):
+    """Assert that two HDF5 result files hold the same groups, datasets and attributes, bit for
+    bit; raise AssertionError naming the first difference.
+
+    Every group and dataset is visited in sorted order from the root; for each, its attributes
+    are compared first, then (datasets) shape, dtype and values -- NaN equals NaN, -0.0 does
+    not equal 0.0, strings compare as strings -- or (groups) the names of its members.
+
+    Parameters
+    ----------
+    path_a, path_b : str or path-like
+    ignore : iterable of str
+        Absolute names not compared: ``"/group/dataset"`` skips that object and everything
+        under it, ``"/group/attr"`` the attribute ``attr`` of ``/group`` (root attributes:
+        ``"/attr"``).  The default skips the run's wall time.
+    """
+    import h5py
+
+    ignore = {"/" + p.strip("/") for p in ignore}
+
+    def skipped(name):
+        return any(name == p or name.startswith(p + "/") for p in ignore)
+
+    def child(parent, key):
+        return f"{parent.rstrip('/')}/{key}"
+
+    def walk(ga, gb, name):
+        ka = sorted(k for k in ga.attrs.keys() if not skipped(child(name, k)))
+        kb = sorted(k for k in gb.attrs.keys() if not skipped(child(name, k)))
+        if ka != kb:
+            return f"attributes of {name}: {_only(ka, kb)}"
+        for k in ka:
+            d = _first_value_difference(ga.attrs[k], gb.attrs[k])
+            if d:
+                return f"attribute {k!r} of {name}: {d}"
+        if isinstance(ga, h5py.Dataset) or isinstance(gb, h5py.Dataset):
+            if not (isinstance(ga, h5py.Dataset) and isinstance(gb, h5py.Dataset)):
+                return f"{name}: {type(ga).__name__} in the first, {type(gb).__name__} in the second"
+            if ga.shape != gb.shape:
+                return f"dataset {name}: shape {ga.shape} != {gb.shape}"
+            if ga.dtype != gb.dtype:
+                return f"dataset {name}: dtype {ga.dtype} != {gb.dtype}"
+            d = _first_value_difference(ga[()], gb[()])
+            return f"dataset {name}: {d}" if d else None
+        ma = sorted(k for k in ga.keys() if not skipped(child(name, k)))
+        mb = sorted(k for k in gb.keys() if not skipped(child(name, k)))
+        if ma != mb:
+            return f"members of {name}: {_only(ma, mb)}"
+        for k in ma:
+            d = walk(ga[k], gb[k], child(name, k))
+            if d:
+                return d
+        return None
+
+    with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
+        diff = walk(fa, fb, "/")
+    if diff:
+        raise AssertionError(f"{os.fspath(path_a)} and {os.fspath(path_b)} differ: {diff}")

@@ -13,8 +13,14 @@ __all__ = [
     "fem_neo_hookean_forces", "fem_neo_hookean_energy", "fem_gauss_stress",
 ]
 
+# No fastmath flags (docs/physics.md, 2.1 "Determinism: threads and floating point"):
+# reassociation makes the sums depend on the vector width of the CPU, contraction on whether
+# it has FMA; without them every x86-64 processor computes the same bits.  Measured:
+# fastmath=True made fem_sym_forces 5-15 % faster (mostly the FMA contraction) and the
+# threaded row kernel 20-50 % slower.
 
-@njit(cache=True, fastmath=True)
+
+@njit(cache=True)
 def _bsr_row(i, indptr, indices, blocks, x, X):
     fx = 0.0
     fy = 0.0
@@ -27,7 +33,7 @@ def _bsr_row(i, indptr, indices, blocks, x, X):
     return fx, fy
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f):
     gx = gravity[0]
     gy = gravity[1]
@@ -46,7 +52,7 @@ def _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f):
             f[2 * i + 1] = m * gy + f_ext[2 * i + 1]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def fem_sym_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext,
                    v_force, keep_v, f):
     """Zero and fill nodal forces ``f = -K (x - X) + m (g - c v) + f_ext`` from the upper
@@ -110,7 +116,7 @@ def fem_sym_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_e
         f[2 * i + 1] -= fy
 
 
-@njit(cache=True, parallel=True, fastmath=True)
+@njit(cache=True, parallel=True)
 def fem_bsr_forces_parallel(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_ext,
                             v_force, keep_v, f):
     """Threaded variant of :func:`fem_sym_forces` from the whole block-CSR K (same arguments,

@@ -52,11 +52,12 @@ def _stress(model, lam, mu, f00, f01, f10, f11):
     return s00, s01, s01, s11, W, f00 * f11 - f01 * f10
 
 
-#: fused multiply-add allowed in the force loops (deterministic on one machine; ~5 % faster)
-_FM = {"contract"}
+# No fastmath flags, not even FMA contraction (docs/physics.md, 2.1 "Determinism: threads and
+# floating point"): with "contract" the bits depend on whether the CPU has FMA.  It bought
+# 8-14 % of the serial force kernel, about 3 % of the wear demo's step.
 
 
-@njit(cache=True, inline="always", fastmath=_FM)
+@njit(cache=True, inline="always")
 def _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f):
     model = body_model[b]
     lam = body_lam[b]
@@ -96,7 +97,7 @@ def _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam
     return bad
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True)
 def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f, bad):
     """Add the internal forces -sum_g w_g P(F_g) grad phi_I to f (serial).
 
@@ -126,7 +127,7 @@ def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body
     bad[0] = n
 
 
-@njit(cache=True, parallel=True, fastmath=_FM)
+@njit(cache=True, parallel=True)
 def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f, bad):
     """`mls_internal_forces`, bodies in parallel (each body's sums stay in one thread: deterministic)."""
     nb = body_gp.shape[0] - 1
