@@ -164,8 +164,9 @@ def _host_flags():
 def _kernel_outputs(tmp_path, cpu):
     env = dict(os.environ)
     env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
-    if cpu is not None:  # the processor's own features, not the host's
-        env.update(NUMBA_CPU_NAME=cpu, NUMBA_CPU_FEATURES="")
+    if cpu is not None:  # the processor's own features, not the host's; a cache of its own
+        # (entries for another processor in hybrid's __pycache__ make the next host run compile)
+        env.update(NUMBA_CPU_NAME=cpu, NUMBA_CPU_FEATURES="", NUMBA_CACHE_DIR=str(tmp_path / "numba_cache"))
     out = tmp_path / f"kernels_{cpu or 'host'}.npz"
     r = subprocess.run([sys.executable, "-c", _KERNELS, str(out)], cwd=tmp_path, env=env,
                        capture_output=True, text=True, timeout=300)
