@@ -170,17 +170,23 @@ def read_mesh(path, cell_kind, table=None):
     points : (N, 2) float, µm (unused points removed)
     cells : (n_cells, 3 or 4) int64, counter-clockwise
     """
+    import contextlib
+    import io
     import os
 
     import meshio
 
     if not os.path.isfile(path):
         raise CaseError("mesh file does not exist", table=table, key="mesh", value=path)
+    said = io.StringIO()  # meshio prints its readers' failures and warnings (missing gmsh tags)
     try:
-        m = meshio.read(path)
-    except Exception as exc:  # meshio raises many kinds
-        raise CaseError(f"mesh file cannot be read ({exc})", table=table, key="mesh",
-                        value=path)
+        with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            m = meshio.read(path)
+    except (Exception, SystemExit) as exc:  # meshio raises many kinds, and exits when no
+        # reader of the file's extension takes it
+        detail = " ".join(said.getvalue().split()) or str(exc)
+        raise CaseError(f"mesh file cannot be read ({detail})", table=table, key="mesh",
+                        value=path) from None
     names = {"triangle": ("triangle", "triangle6"), "quad": ("quad", "quad8", "quad9")}[cell_kind]
     corners = 3 if cell_kind == "triangle" else 4
     blocks = [c.data[:, :corners] for c in m.cells if c.type in names]
