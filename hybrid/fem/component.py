@@ -5,6 +5,7 @@ Nodes of all bodies are numbered body after body (``body_node_offset``), each bo
 reverse Cuthill-McKee order so the block-CSR product streams through memory.
 """
 
+import numbers
 import os
 
 import numpy as np
@@ -42,6 +43,7 @@ def _body_mesh(body, base_dir, table):
     if unknown:
         raise CaseError(f"unknown FEM option (known: {sorted(OPTION_KEYS)})", table=table,
                         key="options", value=sorted(unknown)[0])
+    _check_options(opts, table)
     h = body.get("node_spacing")
     if shape.get("kind") == "rectangle":
         if h is None or not h > 0:
@@ -72,6 +74,23 @@ def _body_mesh(body, base_dir, table):
     raise CaseError("an FEM body takes `rectangle` or `mesh` (polygon and disc bodies "
                     "must be meshed first, see meshes/make_meshes.py)", table=table,
                     key="shape", value=shape.get("kind"))
+
+
+def _check_options(opts, table):
+    """The types of the FEM options (their ranges are checked where they are used)."""
+    for key in ("grade_ratio", "max_spacing"):
+        v = opts.get(key)
+        if v is None:
+            continue
+        try:
+            ok = not isinstance(v, (bool, np.bool_)) and isinstance(v, numbers.Real) and float(v) == v
+        except OverflowError:  # an integer too large for a float
+            ok = False
+        if not ok:
+            raise CaseError(f"{key} must be a number", table=table, key=f"options.{key}", value=v)
+    if not isinstance(opts.get("parallel", False), (bool, np.bool_)):
+        raise CaseError("parallel must be true or false", table=table, key="options.parallel",
+                        value=opts["parallel"])
 
 
 def _material(materials, body, table):
