@@ -17,13 +17,15 @@ import numpy as np
 from scipy.optimize import linprog
 
 from hybrid.generate import sizes as _sizes
-from hybrid.generate._keys import Checker
+from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
 from hybrid.generate.clean import polygon_area
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 
 __all__ = ["validate", "spectrum", "unit_contour", "generate", "expand", "DEFAULT_SIZE"]
 
 DEFAULT_SIZE = {"distribution": "lognormal", "median": 10.0, "cv": 0.3}
+#: most points of a contour (``vertices``), as for a disc's ``sides``
+MAX_VERTICES = 100_000
 
 
 def validate(table, where):
@@ -42,7 +44,7 @@ def validate(table, where):
     out["n_max"] = ck.number("n_max", 40, lo=8, hi=512, integer=True)
     v = ck.get("vertices", "auto")
     if v != "auto":
-        v = ck.number("vertices", lo=2 * out["n_max"] + 1, integer=True)
+        v = ck.number("vertices", lo=2 * out["n_max"] + 1, hi=MAX_VERTICES, integer=True)
     out["vertices"] = v
     o = ck.get("orientation", "random")
     if o != "random":
@@ -50,13 +52,27 @@ def validate(table, where):
     out["orientation"] = o
     out["fit_margin"] = ck.number("fit_margin", 0.02, lo=0.0, hi=0.5, hi_open=True)
     out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
-    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, integer=True)
+    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, hi=MAX_ITERATIONS, integer=True)
     total = float(np.sum(spectrum(out)[2:]))
     if total >= 1.0:
         raise ck.error(f"the Fourier amplitudes add up to {total:.3f} >= 1: contours could cross "
                        "their centre (lower D2, D3, D8 or make a, b more negative)", "D2", out["D2"])
+    mean_d = _sizes.mean_size(out["size"])
+    if not out["y"][1] - out["y"][0] >= mean_d:
+        raise ck.error(f"the layer must be at least one mean grain size ({mean_d:.3g} µm) thick",
+                       "y", table.get("y"))
+    ck.grain_nodes(out, float(_sizes.quantile(out["size"], 0.999)))
+    if out["x"] is not None:
+        length = out["x"][1] - out["x"][0]
+        check_extent(out, length, mean_d, _area(out, length), ck.error)
     ck.finish()
     return out
+
+
+def _area(table, length):
+    """µm^2: the area the grains fill (the layer times the solid fraction)."""
+    with np.errstate(all="ignore"):
+        return np.float64(length) * (table["y"][1] - table["y"][0]) * table["solid_fraction"]
 
 
 def spectrum(table):
@@ -136,6 +152,10 @@ def generate(table, run, rng):
                         table=f"generators ({table['group']})", key="x")
     x0 = 0.0 if x is None else x[0]
     length = float(L) if L is not None else x[1] - x[0]
+    from hybrid.generate.voronoi_matrix import _generate_error
+
+    check_extent(table, length, _sizes.mean_size(table["size"]), _area(table, length),
+                 _generate_error(table))
     box = Box(x0, length, table["y"][0], table["y"][1], L is not None)
     spec, phi = table["size"], table["solid_fraction"]
     n = max(1, int(round(box.area * phi / (0.25 * math.pi * _sizes.mean_size(spec, 2)))))
@@ -160,7 +180,9 @@ def generate(table, run, rng):
         if m == "auto":
             m = int(np.clip(math.ceil(math.pi * d_cell[i] / table["node_spacing"]), 24, 4 * table["n_max"]))
         phases = rng.uniform(0.0, 2.0 * np.pi, len(dn))
-        psi = rng.uniform(0.0, 2.0 * np.pi) if table["orientation"] == "random" else table["orientation"]
+        # a fixed orientation modulo 2 pi (exact): cos(theta + 1e308) would lose theta
+        psi = (rng.uniform(0.0, 2.0 * np.pi) if table["orientation"] == "random"
+               else math.fmod(table["orientation"], 2.0 * np.pi))
         theta, r = unit_contour(dn, phases, m)
         q = np.column_stack([r * np.cos(theta + psi), r * np.sin(theta + psi)])
         s_target = math.sqrt(0.25 * math.pi * d_cell[i] ** 2 / polygon_area(q))

@@ -23,8 +23,10 @@ def _err(msg, where, key, value):
 
 
 def _pos(spec, name, where, default=None, allow_zero=False):
+    from hybrid.generate._keys import finite
+
     v = spec.get(name, default)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if not finite(v):
         raise _err("must be a number", where, f"size.{name}", v)
     if v < 0 or (v == 0 and not allow_zero):
         raise _err("must be positive", where, f"size.{name}", v)
@@ -36,7 +38,8 @@ def _lognormal_sigma(spec, where):
         raise _err("give cv or sigma, not both", where, "size.sigma", spec["sigma"])
     if "sigma" in spec:
         return _pos(spec, "sigma", where, allow_zero=True)
-    return math.sqrt(math.log1p(_pos(spec, "cv", where, allow_zero=True) ** 2))
+    cv = _pos(spec, "cv", where, allow_zero=True)
+    return math.sqrt(math.log1p(cv * cv))  # (cv ** 2 raises OverflowError; cv * cv is inf)
 
 
 def normalize_size(spec, where, default_cv):
@@ -128,6 +131,11 @@ def normalize_size(spec, where, default_cv):
             raise _err("sizes must increase and passing must rise from 0 to 1", where, "size.passing",
                        list(passing))
         out.update(sizes=s.tolist(), passing=p.tolist())
+    with np.errstate(all="ignore"):
+        m2 = mean_size(out, 2)
+    if not (math.isfinite(m2) and m2 > 0):
+        raise _err("the mean grain area of this distribution is not a finite positive number "
+                   "(sizes or spread too large or too small)", where, "size", spec)
     return out
 
 

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from hybrid.generate import sizes as _sizes
-from hybrid.generate._keys import Checker
+from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
 from hybrid.generate.clean import clean_cells, polygon_area
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 
@@ -41,19 +41,30 @@ def validate(table, where):
     out["y"] = ck.interval("y")
     out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, DEFAULT_CV)
     mean_d = _sizes.mean_size(out["size"])
+    height = out["y"][1] - out["y"][0]
+    if not height >= mean_d:
+        raise ck.error("the matrix must be at least one mean grain size thick", "y", table.get("y"))
     out["keep_fraction"] = ck.number("keep_fraction", DEFAULT_KEEP_FRACTION, lo=0.0, lo_open=True, hi=1.0)
     out["min_angle_deg"] = ck.number("min_angle_deg", DEFAULT_MIN_ANGLE_DEG, lo=0.0, hi=90.0, hi_open=True)
     out["min_edge"] = ck.number("min_edge", DEFAULT_MIN_EDGE_FRACTION * mean_d, lo=0.0)
     if out["min_edge"] >= 0.5 * mean_d:
         raise ck.error("must be below half the mean grain size", "min_edge", out["min_edge"])
     out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
-    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, integer=True)
+    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, hi=MAX_ITERATIONS, integer=True)
     out["depth_margin"] = ck.number("depth_margin", 3.0, lo=1.0)
-    height = out["y"][1] - out["y"][0]
-    if height < mean_d:
-        raise ck.error("the matrix must be at least one mean grain size thick", "y", table.get("y"))
+    ck.grain_nodes(out, float(_sizes.quantile(out["size"], 0.999)))
+    if out["x"] is not None:
+        check_extent(out, out["x"][1] - out["x"][0], mean_d, _area(out, out["x"][1] - out["x"][0]),
+                     ck.error)
     ck.finish()
     return out
+
+
+def _area(table, length):
+    """µm^2: the box the seeds fill (the matrix and its margin below the surface)."""
+    d99 = float(_sizes.quantile(table["size"], 0.99))
+    with np.errstate(all="ignore"):
+        return np.float64(length) * (table["y"][1] - table["y"][0] + table["depth_margin"] * d99)
 
 
 def _box(table, run):
@@ -94,6 +105,7 @@ def generate(table, run, rng):
         ``collapsed``, ``cut``, ``n_cells`` (all cells of the tessellation), ``cell_areas``.
     """
     x0, L, periodic = _box(table, run)
+    check_extent(table, L, _sizes.mean_size(table["size"]), _area(table, L), _generate_error(table))
     spec = table["size"]
     y_s, y_top = table["y"]
     d99 = float(_sizes.quantile(spec, 0.99))
@@ -127,6 +139,14 @@ def generate(table, run, rng):
     info = {"raw": [raw[i] for i in order], "n_cells": n, "cell_areas": np.array(areas),
             "target_areas": target, **rinfo, **cinfo}
     return [polys[i] for i in order], info
+
+
+def _generate_error(table):
+    """CaseErrors of the generation (the table is named by its group: its index is not known)."""
+    from hybrid.errors import CaseError
+
+    return lambda message, key, value: CaseError(message, table=f"generators ({table['group']})",
+                                                 key=key, value=value)
 
 
 def _fraction_above(p, y0):
