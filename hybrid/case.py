@@ -9,14 +9,15 @@ Values stay in case units (µm, µs, MPa, m/s, kg/m^3): the scene builder conver
 
 import copy
 import dataclasses
+import math
 import os
 import tomllib
 
 import numpy as np
 
-from hybrid.case_check import (MISSING, Where, as_real, check_keys,
-                               check_polygon, get_bool, get_choice, get_int, get_name,
-                               get_real, get_vec2)
+from hybrid.case_check import (LARGE, LENGTH_MAX, MISSING, Where, as_real, check_extent,
+                               check_keys, check_polygon, get_bool, get_choice, get_int,
+                               get_name, get_real, get_vec2, node_estimate, x_extent)
 from hybrid.case_loads import validate_loads
 from hybrid.case_toml import dumps
 from hybrid.errors import CaseError
@@ -33,6 +34,9 @@ GENERATOR_KINDS = ("voronoi-matrix", "fourier-debris")
 FIELDS = ("displacement", "velocity", "von_mises", "shear_stress", "damage", "stress", "max_shear")
 SEED_MAX = 2**63 - 1
 SIDES_MAX = 100_000
+#: most nodes of one body (estimated from its shape and node_spacing): far beyond what a run
+#: can hold, refused on load instead of failing to allocate when the scene is built
+NODES_MAX = 10_000_000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,9 +105,10 @@ def _material(w, t):
                        "and damping)", key, t[key])
         E = nu = None
     else:
-        E = get_real(w, t, "E", gt=0)
+        E = get_real(w, t, "E", gt=0, ge=1.0 / LARGE, le=LARGE)
         nu = get_real(w, t, "nu", gt=-1, lt=0.5)
-    return {"model": model, "E": E, "nu": nu, "density": get_real(w, t, "density", gt=0),
+    return {"model": model, "E": E, "nu": nu,
+            "density": get_real(w, t, "density", gt=0, ge=1.0 / LARGE, le=LARGE),
             "damping": get_real(w, t, "damping", 0.0, ge=0)}
 
 
@@ -123,13 +128,21 @@ def _shape(w, t, model, base_dir):
         b = [as_real(w, kind, v) for v in value]
         if not (b[2] > b[0] and b[3] > b[1]):
             w.fail("must satisfy x1 > x0 and y1 > y0", kind, value)
+        with np.errstate(all="ignore"):
+            sides = np.array([b[2] - b[0], b[3] - b[1]])
+        check_extent(w, kind, value, np.reshape(b, (2, 2)), sides)
         return {"kind": "rectangle", "bounds": b}
     if kind == "disc":
         dw = w.sub("disc")
         check_keys(dw, value, ("center", "radius", "sides"), required=("center", "radius"))
-        return {"kind": "disc", "center": list(get_vec2(dw, value, "center")),
-                "radius": get_real(dw, value, "radius", gt=0),
+        disc = {"kind": "disc", "center": list(get_vec2(dw, value, "center")),
+                "radius": get_real(dw, value, "radius", gt=0, le=LENGTH_MAX),
                 "sides": get_int(dw, value, "sides", 64, lo=3, hi=SIDES_MAX)}
+        c, r, n = np.array(disc["center"]), disc["radius"], disc["sides"]
+        check_extent(dw, "center", value["center"], c[None, :], np.array([np.inf]))
+        check_extent(dw, "radius", value["radius"], np.array([c - r, c + r]),
+                     np.array([2.0 * r * np.sin(np.pi / n)]))
+        return disc
     if model != "fem":
         w.fail(f'a mesh is for model "fem" only (this body is "{model}")', kind, value)
     if not isinstance(value, str) or not value:
@@ -169,9 +182,15 @@ def _body(w, t, materials, base_dir):
     options = t.get("options", {})
     if not isinstance(options, dict):
         w.fail("must be a table", "options", options)
+    spacing = get_real(w, t, "node_spacing", gt=0, le=LENGTH_MAX)
+    n = node_estimate(shape, model, element, spacing)
+    if n is not None and not n <= NODES_MAX:
+        count = f"about {n:.3g}" if math.isfinite(n) else "an unbounded number of"
+        w.fail(f"gives this body {count} nodes (at most {NODES_MAX:.0e}): raise node_spacing "
+               "or make the body smaller", "node_spacing", t["node_spacing"])
     return {
         "name": name, "group": group, "model": model, "material": material, "shape": shape,
-        "element": element, "node_spacing": get_real(w, t, "node_spacing", gt=0),
+        "element": element, "node_spacing": spacing,
         "velocity": get_vec2(w, t, "velocity", (0.0, 0.0)),
         "angular_velocity": get_real(w, t, "angular_velocity", 0.0),
         "fixed": get_bool(w, t, "fixed", False),
@@ -201,13 +220,14 @@ def _contact(w, t, groups):
     out = {"between": list(between), "law": law}
     if law == "mohr-coulomb":
         check_keys(w, t, ("between", "law", "k_n", "k_t", "mu", "damping"))
-        k_n = get_real(w, t, "k_n", gt=0)
-        out.update(k_n=k_n, k_t=get_real(w, t, "k_t", k_n, gt=0), mu=get_real(w, t, "mu", ge=0),
+        k_n = get_real(w, t, "k_n", gt=0, le=LARGE)
+        out.update(k_n=k_n, k_t=get_real(w, t, "k_t", k_n, gt=0, le=LARGE),
+                   mu=get_real(w, t, "mu", ge=0),
                    damping=get_real(w, t, "damping", 0.0, ge=0, lt=1))
         return out
     check_keys(w, t, ("between", "law", "k0", "p_lim", "delta_res", "p_res", "dD_f", "p_f",
                       "fatigue_mode", "bond_gap", "after_break"))
-    k0 = get_real(w, t, "k0", gt=0)
+    k0 = get_real(w, t, "k0", gt=0, le=LARGE)
     p_lim = get_real(w, t, "p_lim", gt=0)
     delta_res = get_real(w, t, "delta_res", gt=0)
     if not p_lim / k0 < delta_res:
@@ -233,7 +253,7 @@ def _contact(w, t, groups):
     return out
 
 
-def _generator(w, t):
+def _generator(w, t, materials):
     check_keys(w, t, list(t) if isinstance(t, dict) else (), required=("kind", "group"))
     kind = get_choice(w, t, "kind", GENERATOR_KINDS)
     group = get_name(w, t, "group", "group name")
@@ -250,6 +270,15 @@ def _generator(w, t):
         if not isinstance(table, dict):
             w.fail("the generator's validator returned no table")
         table = dict(table)
+    if "material" in table:  # as for [[bodies]]: known, and deformable for a deformable model
+        material = table["material"]
+        if not isinstance(material, str) or material not in materials:
+            known = ", ".join(materials) or "none defined"
+            w.fail(f"unknown material (materials: {known})", "material", material)
+        model = table.get("model")
+        if model in ("meshfree", "fem") and materials[material]["model"] == "rigid":
+            w.fail(f'a "{model}" generator needs a deformable material, not a rigid one',
+                   "material", material)
     table["kind"], table["group"] = kind, group
     return table
 
@@ -305,7 +334,15 @@ def _validate(raw, file, base_dir):
         if any(o["name"] == b["name"] for o in bodies):
             top.sub(f"bodies[{i}]").fail("duplicate body name", "name", b["name"])
         bodies.append(b)
-    generators = [_generator(top.sub(f"generators[{i}]"), t)
+    L = run["periodic_x"]
+    for i, b in enumerate(bodies):  # a body spanning the period: at least two nodes along it
+        width = x_extent(b["shape"]) if L is not None else None
+        if width is not None and abs(width - L) <= 1e-9 * L and not b["node_spacing"] <= L / 2:
+            top.sub(f"bodies[{i}]").fail(
+                f"this body spans the period (run.periodic_x = {L:g} µm): node_spacing must be "
+                f"at most half of it, {L / 2:g} µm", "node_spacing",
+                raw["bodies"][i]["node_spacing"])
+    generators = [_generator(top.sub(f"generators[{i}]"), t, materials)
                   for i, t in enumerate(_array_of_tables(top, raw, "generators"))]
     if not bodies and not generators:
         top.fail("the case declares no [[bodies]] and no [[generators]]: nothing to simulate")

@@ -27,10 +27,23 @@ __all__ = [
     "as_real",
     "as_real_or_free",
     "check_polygon",
+    "node_estimate",
+    "x_extent",
+    "check_extent",
+    "LARGE",
+    "LENGTH_MAX",
 ]
 
 #: marks a value not given (a required key is missing)
 MISSING = CaseError._missing
+#: a bound no physical input comes near (moduli, stiffnesses, 1 / density): beyond it the
+#: products the scene builder forms overflow a float
+LARGE = 1e30
+#: µm: the largest coordinate, size or node spacing of a body (a float keeps 1e-7 µm of
+#: resolution at 1e9 µm; beyond it the geometry of contacts loses its digits)
+LENGTH_MAX = 1e9
+#: µm: the shortest edge of a shape (the contact detection divides by squared lengths)
+EDGE_MIN = 1e-6
 
 
 class Where:
@@ -210,6 +223,46 @@ def get_vec2(where, table, key, default=MISSING, free=False):
     return tuple(conv(where, key, v) for v in value)
 
 
+def node_estimate(shape, model, element, spacing):
+    """About how many nodes a body gets: boundary points (perimeter / spacing) for a rigid
+    body, field nodes too (area / spacing^2, four times more for P2) for a deformable one.
+    ``inf`` when the sizes overflow; None for a mesh file (its nodes are its own)."""
+    kind = shape["kind"]
+    if kind == "mesh":
+        return None
+    with np.errstate(all="ignore"):
+        if kind == "disc":
+            r = np.float64(shape["radius"])
+            perimeter, area = 2.0 * math.pi * r, math.pi * r * r
+        elif kind == "rectangle":
+            x0, y0, x1, y1 = (np.float64(c) for c in shape["bounds"])
+            perimeter, area = 2.0 * ((x1 - x0) + (y1 - y0)), (x1 - x0) * (y1 - y0)
+        else:
+            v = np.array(shape["vertices"], float)
+            w = np.roll(v, -1, axis=0)
+            perimeter = np.sum(np.hypot(w[:, 0] - v[:, 0], w[:, 1] - v[:, 1]))
+            area = 0.5 * abs(np.sum(v[:, 0] * w[:, 1] - w[:, 0] * v[:, 1]))
+        n = perimeter / spacing
+        if model != "rigid":
+            n = n + (4.0 if element == "P2" else 1.0) * area / spacing / spacing
+    return float(n)
+
+
+def x_extent(shape):
+    """Width (µm) of a normalised shape along x, as the body models see it (a disc is its
+    polygon); None for a mesh file."""
+    kind = shape["kind"]
+    if kind == "mesh":
+        return None
+    if kind == "rectangle":
+        return shape["bounds"][2] - shape["bounds"][0]
+    if kind == "disc":
+        x = shape["radius"] * np.cos(2.0 * np.pi * np.arange(shape["sides"]) / shape["sides"])
+    else:
+        x = np.array([v[0] for v in shape["vertices"]])
+    return float(np.max(x) - np.min(x))
+
+
 def _orient(ax, ay, bx, by, cx, cy):
     """Sign of the turn a -> b -> c (cross product), elementwise."""
     return np.sign((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
@@ -253,7 +306,27 @@ def check_polygon(where, key, value):
             where.fail("the last vertex repeats the first: list each vertex once", key, value)
         where.fail(f"vertices {i} and {i + 1} coincide", key, value)
     with np.errstate(all="ignore"):
+        check_extent(where, key, value, p, np.hypot(q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]))
         return _simple_ccw(where, key, value, pts, p, q)
+
+
+def check_extent(where, key, value, points, edges):
+    """Refuse a shape whose coordinates pass ±LENGTH_MAX or with an edge below EDGE_MIN (µm).
+
+    Parameters
+    ----------
+    points : (n, 2) float, µm, the shape's extreme points (vertices, corners)
+    edges : (m,) float, µm, the lengths of its edges
+    """
+    with np.errstate(all="ignore"):
+        far = float(np.max(np.abs(points)))
+    if not far <= LENGTH_MAX:
+        where.fail(f"coordinates too large: a shape must lie within ±{LENGTH_MAX:g} µm", key,
+                   value)
+    short = int(np.argmin(edges))
+    if not edges[short] >= EDGE_MIN:
+        where.fail(f"an edge of {edges[short]:.3g} µm (edge {short}): edges must be at least "
+                   f"{EDGE_MIN:g} µm long", key, value)
 
 
 def _simple_ccw(where, key, value, pts, p, q):
