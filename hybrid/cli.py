@@ -63,6 +63,13 @@ def _cmd_info(args):
     if e:
         print("energy (uJ/m)   " + ", ".join(f"{k} {v:.6g}" for k, v in e.items()))
     print(f"energy balance  max |change| / max energy = {s['balance_error']:.3e}")
+    ts = s.get("timestep")
+    if ts is not None:
+        n = int(sum(ts["estimates"]))
+        share = ", ".join(f"{name} {100 * c / n:.0f} %" for name, c in zip(ts["terms"], ts["estimates"]) if c)
+        print(f"step bound      {n} estimates: {share}")
+        print(f"                smallest critical {ts['smallest']:.4g} us (in the frame interval ending at t = {ts['at']:.4g} us): "
+              f"{ts['bound']}")
     from .io.checkpoint import checkpoint_path, read_position
 
     ck = read_position(checkpoint_path(args.result))

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-__all__ = ["initialise", "step", "critical_dt", "energies", "Profile"]
+__all__ = ["initialise", "step", "critical_dt", "energies", "Profile", "LIMIT_TERMS", "limit_text"]
 
 
 class Profile:
@@ -47,6 +47,63 @@ def _timed(prof, key, fn, *args):
     return out
 
 
+#: the terms that can bound the step (``/timestep/term`` codes, docs/case-format.md)
+LIMIT_TERMS = ("none", "bulk", "bonds", "contact", "damping")
+
+
+def _estimate(model, state):
+    """(critical step µs, limiter): the limiter is ``[term, component, body, point, law]``
+    (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`."""
+    iface = model.interface
+    rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
+    w2 = 0.0
+    rate = 0.0
+    best = (-1.0, -1, 0.0)  # (total, component, its contact part)
+    for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
+        bulk, cont = c.omega2_bulk(), c.omega2_contact(cs, rec)
+        if bulk + cont > best[0]:
+            best = (bulk + cont, ci, cont)
+        w2 = max(w2, bulk + cont)
+        rate = max(rate, c.damping_rate())
+    lim = np.full(5, -1, np.int64)
+    if w2 <= 0.0:
+        # no spring: only the explicit damping bounds the step (the limit of the formula
+        # below as omega -> 0 at a fixed rate)
+        lim[0] = 4 if rate > 0.0 else 0
+        return (2.0 / rate if rate > 0.0 else np.inf), lim
+    total, ci, cont = best
+    lim[1] = ci
+    if cont < total - cont:
+        lim[0] = 1
+    else:
+        lim[2:] = _stiffest_record(model, ci, rec)
+        lim[0] = 2 if lim[4] >= 0 and iface.law_is_czm[lim[4]] else 3
+    w = np.sqrt(w2)
+    zeta = (iface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
+    return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta), lim
+
+
+def _stiffest_record(model, ci, rec):
+    """(body, point, law) of the candidate spring with the largest single-spring omega^2 on
+    component ``ci`` (``f k w``, the pair share f = 1 + sqrt(w_other / w_self))."""
+    if not rec.get("count"):
+        return -1, -1, -1
+    comp_of = np.asarray(model.body_component, np.int64)
+    k = np.maximum(rec["k_n"], rec["k_t"])
+    aw, bw = rec["a_w"], rec["b_w"]
+    fa = 1.0 + np.sqrt(np.divide(bw, aw, out=np.zeros_like(aw), where=aw > 0))
+    fb = 1.0 + np.sqrt(np.divide(aw, bw, out=np.zeros_like(bw), where=bw > 0))
+    wa = np.where(comp_of[rec["a_body"]] == ci, fa * k * aw, -1.0)
+    wb = np.where(comp_of[rec["b_body"]] == ci, fb * k * bw, -1.0)
+    ia, ib = int(np.argmax(wa)), int(np.argmax(wb))
+    if max(wa[ia], wb[ib]) < 0.0:
+        return -1, -1, -1
+    if wa[ia] >= wb[ib]:
+        return int(rec["a_body"][ia]), int(rec["a_point"][ia]), int(rec["law"][ia])
+    end = rec["b_point1"][ib] if rec["xi"][ib] > 0.5 else rec["b_point0"][ib]
+    return int(rec["b_body"][ib]), int(end), int(rec["law"][ib])
+
+
 def critical_dt(model, state):
     """Critical step (µs) of the current configuration.
 
@@ -54,20 +111,40 @@ def critical_dt(model, state):
     zeta the bound is (2 / omega) (sqrt(1 + zeta^2) - zeta), zeta the largest contact damping
     ratio plus the mass-proportional rate c / (2 omega).
     """
-    iface = model.interface
-    rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
-    w2 = 0.0
-    rate = 0.0
-    for c, cs in zip(model.components, state.comp):
-        w2 = max(w2, c.omega2_bulk() + c.omega2_contact(cs, rec))
-        rate = max(rate, c.damping_rate())
-    if w2 <= 0.0:
-        # no spring: only the explicit damping bounds the step (the limit of the formula
-        # below as omega -> 0 at a fixed rate)
-        return 2.0 / rate if rate > 0.0 else np.inf
-    w = np.sqrt(w2)
-    zeta = (iface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
-    return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta)
+    return _estimate(model, state)[0]
+
+
+def _note_limit(model, state, dt_c, lim):
+    """Keep what bounds the step (``state.timestep``): the latest estimate, the smallest
+    since the last frame and what bounded it, and the count of estimates per term."""
+    ts = state.timestep
+    if "limit" not in ts:
+        ts.update(limit=np.full(5, -1, np.int64), frame_min=np.full(1, np.inf),
+                  frame_limit=np.full(5, -1, np.int64), counts=np.zeros(len(LIMIT_TERMS), np.int64))
+    ts["limit"][:] = lim
+    ts["counts"][max(int(lim[0]), 0)] += 1
+    if dt_c < ts["frame_min"][0]:
+        ts["frame_min"][0] = dt_c
+        ts["frame_limit"][:] = lim
+
+
+def limit_text(model, lim):
+    """Words for a limiter ``[term, component, body, point, law]``."""
+    term = LIMIT_TERMS[int(lim[0])] if lim[0] >= 0 else "none"
+    if term in ("none", "damping"):
+        return term
+    comp = model.components[int(lim[1])].kind if lim[1] >= 0 else "?"
+    if term == "bulk":
+        return f"bulk waves of the {comp} bodies"
+    words = f"{term} on the {comp} side"
+    if lim[4] >= 0:
+        words += " (" + "-".join(model.case.contacts[int(lim[4])]["between"]) + ")"
+    if lim[2] >= 0:
+        words += f", body {model.body_names[int(lim[2])]!r}"
+    if lim[3] >= 0:
+        first = int(np.flatnonzero(model.interface.pt_body == lim[2])[0]) if lim[2] >= 0 else 0
+        words += f" boundary point {int(lim[3]) - first}"
+    return words
 
 
 def _motion_cap(model, state):
@@ -81,7 +158,8 @@ def _motion_cap(model, state):
 
 
 def _choose_dt(model, state):
-    state.dt_critical = critical_dt(model, state)
+    state.dt_critical, lim = _estimate(model, state)
+    _note_limit(model, state, state.dt_critical, lim)
     if model.dt_mode == "fixed":
         state.dt = model.dt_fixed
     else:
@@ -137,7 +215,8 @@ def step(model, state, dt=None):
     if rebuilt and model.dt_mode == "auto":
         _timed(prof, "time step estimate", _choose_dt, model, state)
     elif rebuilt:
-        state.dt_critical = critical_dt(model, state)
+        state.dt_critical, lim = _estimate(model, state)
+        _note_limit(model, state, state.dt_critical, lim)
         state.dt_min = min(state.dt_min, state.dt_critical)
 
 

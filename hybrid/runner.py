@@ -225,6 +225,10 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
         if writer is not None:
             w = wear.measure(model, state) if wear is not None else None
             writer.frame(state, e, load_reactions(model, state), w)
+        ts = state.timestep  # the next frame's smallest estimate starts from the current one
+        if "frame_min" in ts:
+            ts["frame_min"][0] = state.dt_critical
+            ts["frame_limit"][:] = ts["limit"]
 
     over = bool(pos.get("energy_over", False))  # the last frame's balance was over the limit
     if k_frame == 0:

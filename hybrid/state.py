@@ -21,6 +21,7 @@ class State:
     iface : dict of arrays (boundary arrays, candidate lists, contact history)
     ledger : dict of float, accumulated energies (µJ/m) not held by the components
     wear : dict of arrays, the wear probe's memory (ejected grains, where they broke free)
+    timestep : dict of arrays, what bounds the step (``hybrid.integrate._note_limit``)
     """
 
     t: float = 0.0
@@ -32,6 +33,7 @@ class State:
     iface: dict = field(default_factory=dict)
     ledger: dict = field(default_factory=dict)
     wear: dict = field(default_factory=dict)
+    timestep: dict = field(default_factory=dict)
 
     def arrays(self):
         """Flat mapping ``name -> array`` of every array in the state (for checkpoints)."""
@@ -43,6 +45,8 @@ class State:
             out[f"iface/{n}"] = a
         for n, a in self.wear.items():
             out[f"wear/{n}"] = a
+        for n, a in self.timestep.items():
+            out[f"timestep/{n}"] = a
         return out
 
     def scalars(self):

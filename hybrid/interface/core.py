@@ -432,7 +432,8 @@ class Interface:
 
         Returns a dict: ``count``; ``a_point, a_body, b_body, b_point0, b_point1`` (int64);
         ``xi``; ``a_x, x_c, normal`` (count, 2); ``k_n, k_t`` (N/m/µm: law stiffness times the
-        point's tributary length); ``a_w, b_w`` translational inverse masses of the two sides.
+        point's tributary length); ``a_w, b_w`` translational inverse masses of the two sides;
+        ``law`` the index of each record's contact law (its ``[[contacts]]`` entry).
         """
         gpt = st.get("grp_pt", np.zeros(0, np.int64))
         g = len(gpt)
@@ -460,7 +461,7 @@ class Interface:
             # a frictionless law has no tangential spring
             "k_n": self.law_kn[law] * trib,
             "k_t": np.where((self.law_mu[law] > 0) | self.law_is_czm[law], self.law_kt[law], 0.0) * trib,
-            "a_w": self.pt_inv_mass[gpt], "b_w": wb,
+            "a_w": self.pt_inv_mass[gpt], "b_w": wb, "law": law,
         })
         return rec
 

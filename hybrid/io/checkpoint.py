@@ -26,7 +26,8 @@ def checkpoint_path(result_path):
 
 #: 2: the contact history g_hist has 7 columns and groups carry g_vtx, g_grad
 #: 3: meshfree states carry body_ejected, bonded interfaces their corner guards
-#: 4: the runner position (attribute "runner"), the wear probe's radius and sample_step
+#: 4: the runner position (attribute "runner"), the wear probe's radius and sample_step,
+#:    what bounds the step (group "timestep")
 _SCHEMA = 4
 
 
@@ -149,6 +150,7 @@ def load_checkpoint(path, case=None):
             state.comp[k] = {n: np.array(a) for n, a in f[f"comp{k}"].items()}
         state.iface = {n: np.array(a) for n, a in f["iface"].items()} if "iface" in f else {}
         state.wear = {n: np.array(a) for n, a in f["wear"].items()} if "wear" in f else {}
+        state.timestep = {n: np.array(a) for n, a in f["timestep"].items()} if "timestep" in f else {}
         sc = json.loads(f.attrs["scalars"])
     state.t = sc.pop("t")
     state.step = int(sc.pop("step"))

@@ -102,6 +102,17 @@ class ResultWriter:
             for key in ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected"):
                 self.wear_ds[key] = f.create_dataset(f"wear/{key}", (0,), maxshape=(None,),
                                                      dtype="f8", chunks=(256,))
+        from ..integrate import LIMIT_TERMS
+
+        g = f.create_group("timestep")
+        g.attrs["terms"] = list(LIMIT_TERMS)
+        g.attrs["components"] = [c.kind for c in model.components]
+        g.create_dataset("dt", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        g.create_dataset("dt_critical", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        g.create_dataset("limit", (0, 5), maxshape=(None, 5), dtype="i8", chunks=(256, 5))
+        g.create_dataset("estimates", (0, len(LIMIT_TERMS)), maxshape=(None, len(LIMIT_TERMS)),
+                         dtype="i8", chunks=(256, len(LIMIT_TERMS)))
+        g.create_dataset("bound", (0,), maxshape=(None,), dtype=h5py.string_dtype(), chunks=(256,))
         self.contacts = bool(case.output.get("contacts", False))
         if self.contacts:
             f.create_dataset("contacts/offset", data=np.zeros(1, np.int64), maxshape=(None,), chunks=(256,))
@@ -208,10 +219,26 @@ class ResultWriter:
                 ds.resize(m0 + m, axis=0)
                 ds[m0:] = rec[key]
             _grow(off, m0 + m)
+        self._timestep(state)
         for e in self.extras:
             e.frame(f, state, reactions)
         self.n_frames += 1
         f.flush()
+
+    def _timestep(self, state):
+        """``/timestep``: the step, the smallest critical step since the last frame, what
+        bounded it (codes and words) and the count of estimates per term so far."""
+        from ..integrate import LIMIT_TERMS, limit_text
+
+        g = self.f["timestep"]
+        ts = state.timestep
+        lim = ts["frame_limit"] if "frame_limit" in ts else np.full(5, -1, np.int64)
+        dtc = float(ts["frame_min"][0]) if "frame_min" in ts else float(state.dt_critical)
+        _grow(g["dt"], state.dt)
+        _grow(g["dt_critical"], dtc)
+        _grow(g["limit"], lim)
+        _grow(g["estimates"], ts["counts"] if "counts" in ts else np.zeros(len(LIMIT_TERMS), np.int64))
+        _grow(g["bound"], limit_text(self.model, lim))
 
     def _fill_damage(self, comp, state, out):
         """Node damage from the interface's bonds (the components do not know their bonds)."""
@@ -255,6 +282,15 @@ def read_summary(path):
         e = {k: f[f"energy/{k}"][:] for k in ENERGY_KEYS}
         stats = dict(f["stats"].attrs) if "stats" in f else {}
         attrs = dict(f.attrs)
+        step = None
+        if "timestep" in f and len(f["timestep/dt_critical"]) == len(t) and len(t):
+            g = f["timestep"]
+            dtc = g["dt_critical"][:]
+            k = int(np.argmin(dtc))
+            bound = g["bound"][k]
+            step = {"terms": [str(x) for x in g.attrs["terms"]], "estimates": g["estimates"][-1],
+                    "smallest": float(dtc[k]), "at": float(t[k]),
+                    "bound": bound.decode() if isinstance(bound, bytes) else str(bound)}
     bal = e["kinetic"] + e["elastic"] + e["contact"] + e["dissipated"] + e["removed"] - e["external_work"]
     scale = max(np.max(np.abs(np.concatenate([v for v in e.values()] + [bal]))) if len(t) else 0.0, 1e-300)
     return {
@@ -265,4 +301,5 @@ def read_summary(path):
         "hybrid_version": str(attrs.get("hybrid_version", "")),
         "energy_last": {k: float(v[-1]) for k, v in e.items()} if len(t) else {},
         "balance_error": float(np.max(np.abs(bal - bal[0])) / scale) if len(t) else 0.0,
+        "timestep": step,
     }
