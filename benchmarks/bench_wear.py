@@ -22,15 +22,14 @@ import sys
 import time
 import tomllib
 
-import numpy as np
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
+from wear_paper_probe import _sliding  # noqa: E402
+
 import hybrid  # noqa: E402
 from hybrid.integrate import LIMIT_TERMS, Profile, limit_text  # noqa: E402
-from wear_paper_probe import _sliding  # noqa: E402
 
 CASES = {"demo": "wear_demo.toml", "paper": "wear_paper.toml"}
 

@@ -158,9 +158,8 @@ def main(argv=None):
     rp.add_argument("--every", type=_positive, metavar="K", help="movie: every K-th frame (default: about 100 frames)")
     rp.set_defaults(func=_cmd_report)
     args = p.parse_args(argv)
-    from .errors import CaseError
+    from .errors import CaseError, RunInterrupted, SimulationError
     from .io.frames import ResultFileError
-    from .errors import RunInterrupted, SimulationError
 
     try:
         return args.func(args)

@@ -136,3 +136,14 @@ def assert_same_results(path_a, path_b, ignore=("/stats/wall_time_s",)):
         diff = walk(fa, fb, "/")
     if diff:
         raise AssertionError(f"{os.fspath(path_a)} and {os.fspath(path_b)} differ: {diff}")
+
+
+def result_frames(path):
+    """Frames in a result file, read with plain h5py (-1: no file yet, or not readable)."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            return len(f["time"])
+    except (OSError, KeyError):
+        return -1

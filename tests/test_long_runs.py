@@ -16,6 +16,7 @@ from hybrid.case_toml import dumps
 from hybrid.guard import InstabilityError, StabilityWarning
 from hybrid.io.checkpoint import checkpoint_path, load_checkpoint, read_position
 from tests.helpers import assert_same_results
+from tests.helpers import result_frames as _frames
 from tests.io.cases import deformable_case
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -84,14 +85,6 @@ def test_resume_refuses_a_changed_model_and_a_missing_checkpoint(tmp_path):
         assert f["stats"].attrs["completed"] and len(f["time"]) == 3
     r = _hybrid("run", case, "-o", out)
     assert r.returncode == 2 and "--resume" in r.stderr
-
-
-def _frames(path):
-    try:
-        with h5py.File(path, "r") as f:
-            return len(f["time"])
-    except (OSError, KeyError):
-        return -1
 
 
 def _start(case, out):

@@ -13,20 +13,13 @@ import pytest
 
 from hybrid.io.checkpoint import checkpoint_path, read_position
 from tests.helpers import assert_same_results
+from tests.helpers import result_frames as _frames
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _cmd(case, out, *extra):
     return [sys.executable, "-m", "hybrid.cli", "run", case, "-o", out, "-q", *extra]
-
-
-def _frames(path):
-    try:
-        with h5py.File(path, "r") as f:
-            return len(f["time"])
-    except (OSError, KeyError):
-        return -1
 
 
 @pytest.mark.slow
