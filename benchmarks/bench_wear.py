@@ -1,6 +1,6 @@
 """The wear cell's cost: set-up, ms per step by phase, dt and what bounds it, 100 µs projected.
 
-    python benchmarks/bench_wear.py [--steps 200] [--only demo|paper] [--csv docs/figures/bench_wear.csv]
+    python benchmarks/bench_wear.py [--steps 200] [--only demo|paper] [--threads 2] [--csv FILE]
 
 For the demo (cases/wear_demo.toml) and the paper's full scene (cases/wear_paper.toml), two
 stages each: the compaction as the case starts it, and sliding (the same scene with the
@@ -73,6 +73,7 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--only", choices=sorted(CASES))
     ap.add_argument("--csv", help="also write the rows to this CSV file")
+    ap.add_argument("--threads", type=int, default=1, help="[run] threads of the cases (default 1)")
     args = ap.parse_args(argv)
     rows = []
     for name, file in CASES.items():
@@ -81,6 +82,7 @@ def main(argv=None):
         path = os.path.join(os.path.dirname(HERE), "cases", file)
         with open(path, "rb") as fh:
             raw = tomllib.load(fh)
+        raw["run"]["threads"] = args.threads
         for stage, case in (("compaction", copy.deepcopy(raw)), ("sliding", _sliding(raw))):
             r = measure(case, stage, args.steps)
             r["case"] = name

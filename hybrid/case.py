@@ -77,7 +77,8 @@ class Case:
 
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
-                      "gravity", "checkpoint_interval", "max_energy_error"), required=("duration",))
+                      "gravity", "checkpoint_interval", "max_energy_error", "threads"),
+               required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
     if dt != "auto":
@@ -92,6 +93,7 @@ def _run(w, t):
         "gravity": get_vec2(w, t, "gravity", (0.0, 0.0)),
         "checkpoint_interval": get_real(w, t, "checkpoint_interval", None, gt=0),
         "max_energy_error": get_real(w, t, "max_energy_error", 0.05, gt=0),
+        "threads": get_int(w, t, "threads", 1, lo=1, hi=1024),
     }
 
 

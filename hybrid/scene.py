@@ -113,6 +113,7 @@ def build_scene(case, extra_components=()):
     for comp in extra_components:
         body_group[comp.body_index] = gid.get(getattr(comp, "group", ""), 0)
 
+    _use_threads(case.run.get("threads", 1), components)
     iface = Interface(components, body_group, group_names, case.contacts, case.run.get("periodic_x"))
     load_slots = [None] * len(case.loads)
     for ci, comp in enumerate(components):
@@ -134,6 +135,19 @@ def build_scene(case, extra_components=()):
 
     initialise(model, state)
     return Scene(model, state)
+
+
+def _use_threads(threads, components):
+    """``[run] threads``: numba's thread count (at most NUMBA_NUM_THREADS) and the threaded
+    meshfree force kernel (bodies in parallel: the serial kernel's bits whatever the count).
+    The count is numba's, for the whole process: the latest scene built sets it."""
+    import numba
+
+    n = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(n)
+    for comp in components:
+        if comp.kind == "meshfree":
+            comp.set_parallel(n > 1)
 
 
 def _check_overlap(model, state):

@@ -4,8 +4,9 @@ A case with every component kind (FEM base, two bonded meshfree grains whose bon
 rigid debris) runs through the command line in subprocesses with ``NUMBA_NUM_THREADS=1`` and
 ``=2``, with the threaded kernels switched on: the FEM body's ``options.parallel = true``
 (`fem_bsr_forces_parallel`) from the case, and the meshfree bodies-in-parallel kernel
-(`mls_internal_forces_parallel`), which no case key reaches, by `set_parallel` in the
-subprocess.  Every group, dataset and attribute must agree except the wall time.
+(`mls_internal_forces_parallel`), by `set_parallel` in the subprocess.  Every group, dataset
+and attribute must agree except the wall time.  The run-level setting ``[run] threads``
+(which switches the meshfree threaded kernel on) gives the same file at 1 and 2.
 
 The force kernels are also compiled for older x86-64 processors than the host (numba's
 ``NUMBA_CPU_NAME``: AVX without FMA, AVX2 with FMA) and must give the host's bits: no
@@ -210,3 +211,25 @@ def test_assert_same_results_reports_first_difference(tmp_path):
         f.attrs["extra"] = 1
     with pytest.raises(AssertionError, match=r"attributes of /: only in the second \['extra'\]"):
         assert_same_results(a, b, ignore=("/g",))
+
+
+def test_run_threads_setting_gives_the_same_file(tmp_path):
+    """``[run] threads = 2`` (numba's count and the meshfree threaded kernel) against 1."""
+    import hybrid
+
+    outs = []
+    for n in (1, 2):
+        case = deformable_case(duration=0.02)
+        case["run"]["threads"] = n
+        path = tmp_path / f"threads_{n}.toml"
+        path.write_text(dumps(case))
+        sc = hybrid.build_scene(str(path))
+        assert sc.model.component("meshfree")._parallel is (n == 2)
+        env = dict(os.environ, NUMBA_NUM_THREADS="2")
+        env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+        out = tmp_path / f"threads_{n}.h5"
+        r = subprocess.run([sys.executable, "-m", "hybrid.cli", "run", str(path), "-o", str(out), "-q"],
+                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        outs.append(out)
+    assert_same_results(*outs, ignore=("/stats/wall_time_s", "/case"))

@@ -15,9 +15,10 @@ import numpy as np
 __all__ = ["save_checkpoint", "load_checkpoint", "write_checkpoint", "checkpoint_path",
            "read_position", "RESUMABLE_RUN_KEYS"]
 
-#: ``[run]`` keys a resumed run may change: how long, how often it checkpoints, its guard
-#: and its step (a resume after an instability takes a smaller step)
-RESUMABLE_RUN_KEYS = ("duration", "checkpoint_interval", "max_energy_error", "dt", "dt_safety")
+#: ``[run]`` keys a resumed run may change: how long, how often it checkpoints, its guard,
+#: its step (a resume after an instability takes a smaller step) and its threads
+RESUMABLE_RUN_KEYS = ("duration", "checkpoint_interval", "max_energy_error", "dt", "dt_safety",
+                      "threads")
 
 
 def checkpoint_path(result_path):

@@ -190,8 +190,9 @@ class MeshfreeComponent(Component):
         self._seg_global = self.boundary_segments
         self._seg_body = self.boundary_body_local[self.boundary_segments[:, 0]]
         self._nnz = int(sum(nnz))
-        # bodies in parallel only on request (set_parallel): on a shared 2-core machine the
-        # thread pool measured 3-30x slower than the serial kernel
+        # bodies in parallel on request ([run] threads > 1, set_parallel): 1.83x on the
+        # paper's 959 grains with 2 idle cores, but many times slower when the other core is
+        # busy (numba's pool then waits for it)
         self._parallel = False
 
     # ----------------------------------------------------------------- state and stepping
