@@ -16,8 +16,10 @@ __all__ = [
     "mls_elastic_energy",
     "mls_body_forces",
     "mls_gather",
+    "mls_gather_parallel",
     "mls_scatter",
     "mls_kick",
+    "mls_kick_parallel",
     "mls_drift",
     "mls_imposed_reactions",
     "mls_pressure",
@@ -200,6 +202,20 @@ def mls_gather(ptr, nbr, phi, base, a, out):
         out[b, 1] = sy
 
 
+@njit(cache=True, parallel=True)
+def mls_gather_parallel(ptr, nbr, phi, base, a, out):
+    """Threaded :func:`mls_gather`: every boundary point's sum in one iteration, in the same
+    order (the serial kernel's bits whatever the number of threads)."""
+    for b in prange(ptr.shape[0] - 1):
+        sx = base[b, 0]
+        sy = base[b, 1]
+        for k in range(ptr[b], ptr[b + 1]):
+            sx += phi[k] * a[nbr[k], 0]
+            sy += phi[k] * a[nbr[k], 1]
+        out[b, 0] = sx
+        out[b, 1] = sy
+
+
 @njit(cache=True)
 def mls_scatter(ptr, nbr, phi, fb, f):
     """f_j += sum_b phi_j(X_b) fb_b: forces on boundary points to field nodes (N/m)."""
@@ -215,6 +231,17 @@ def mls_scatter(ptr, nbr, phi, fb, f):
 def mls_kick(inv_m, free, f, h, v):
     """v += h f / m on free DOFs; free : (n, 2) bool, inv_m : (n,) float."""
     for i in range(v.shape[0]):
+        s = h * inv_m[i]
+        if free[i, 0]:
+            v[i, 0] += s * f[i, 0]
+        if free[i, 1]:
+            v[i, 1] += s * f[i, 1]
+
+
+@njit(cache=True, parallel=True)
+def mls_kick_parallel(inv_m, free, f, h, v):
+    """Threaded :func:`mls_kick` (element-wise: the serial kernel's bits)."""
+    for i in prange(v.shape[0]):
         s = h * inv_m[i]
         if free[i, 0]:
             v[i, 0] += s * f[i, 0]

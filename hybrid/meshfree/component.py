@@ -9,10 +9,12 @@ from hybrid.kernels.mls_force import (
     mls_drift,
     mls_elastic_energy,
     mls_gather,
+    mls_gather_parallel,
     mls_imposed_reactions,
     mls_internal_forces,
     mls_internal_forces_parallel,
     mls_kick,
+    mls_kick_parallel,
     mls_pressure,
     mls_scatter,
 )
@@ -194,6 +196,7 @@ class MeshfreeComponent(Component):
         # paper's 959 grains with 2 idle cores, but many times slower when the other core is
         # busy (numba's pool then waits for it)
         self._parallel = False
+        self._zero_b = np.zeros_like(self.b_x)  # the velocity gather's base (read only)
 
     # ----------------------------------------------------------------- state and stepping
     def init_state(self):
@@ -271,7 +274,8 @@ class MeshfreeComponent(Component):
         if len(ld["imp_node"]):
             tr = st["time"][0]
             mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], tr, st["load_reaction"])
-        mls_kick(self.node_inv_m, st.get("free", self.free), st["node_f"], h, st["node_v"])
+        kick = mls_kick_parallel if self._parallel else mls_kick
+        kick(self.node_inv_m, st.get("free", self.free), st["node_f"], h, st["node_v"])
 
     def drift(self, st, h, t):
         """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly.
@@ -316,8 +320,9 @@ class MeshfreeComponent(Component):
     # ----------------------------------------------------------------- boundary view
     def boundary_kinematics(self, st, x_out, v_out):
         """x_b = X_b + sum_j phi_j(X_b) u_j, v_b = sum_j phi_j(X_b) v_j into (n_boundary, 2) slices."""
-        mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, st["node_u"], x_out)
-        mls_gather(self.b_ptr, self.b_nbr, self.b_phi, np.zeros_like(self.b_x), st["node_v"], v_out)
+        gather = mls_gather_parallel if self._parallel else mls_gather
+        gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, st["node_u"], x_out)
+        gather(self.b_ptr, self.b_nbr, self.b_phi, self._zero_b, st["node_v"], v_out)
 
     def add_boundary_forces(self, st, f):
         """Add forces on boundary points (n_boundary, 2) N/m to the nodes through the same phi."""
