@@ -55,6 +55,7 @@ def _case(tmp_path):
     case = deformable_case(duration=0.02)
     base = next(b for b in case["bodies"] if b["model"] == "fem")
     base["options"] = {"parallel": True}
+    case["run"]["threads"] = 2  # the count is then min(2, NUMBA_NUM_THREADS): 1 or 2
     path = tmp_path / "every_kind.toml"
     path.write_text(dumps(case))
     return path
