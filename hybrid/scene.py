@@ -113,8 +113,9 @@ def build_scene(case, extra_components=()):
     for comp in extra_components:
         body_group[comp.body_index] = gid.get(getattr(comp, "group", ""), 0)
 
-    _use_threads(case.run.get("threads", 1), components)
-    iface = Interface(components, body_group, group_names, case.contacts, case.run.get("periodic_x"))
+    threads = _use_threads(case.run.get("threads", 1), components)
+    iface = Interface(components, body_group, group_names, case.contacts, case.run.get("periodic_x"),
+                      threads=threads)
     load_slots = [None] * len(case.loads)
     for ci, comp in enumerate(components):
         for row, ld in enumerate(getattr(comp, "loads", [])):
@@ -148,6 +149,7 @@ def _use_threads(threads, components):
     for comp in components:
         if comp.kind == "meshfree":
             comp.set_parallel(n > 1)
+    return n
 
 
 def _check_overlap(model, state):

@@ -234,3 +234,30 @@ def test_run_threads_setting_gives_the_same_file(tmp_path):
         assert r.returncode == 0, r.stderr
         outs.append(out)
     assert_same_results(*outs, ignore=("/stats/wall_time_s", "/case"))
+
+
+def test_parallel_bond_kernel_gives_the_serial_bits():
+    """The bonds' laws in parallel, then forces and energies added in bond order."""
+    import numpy as np
+
+    import hybrid
+    from hybrid.kernels.bonds import bond_forces, bond_forces_parallel
+
+    sc = hybrid.build_scene(deformable_case(duration=0.02))
+    sc.step(1200)  # the debris has hit, bonds are damaged, some broken
+    it, st = sc.model.interface, sc.state.iface
+    assert np.any(st["bond_hist"][:, 0] > 0)
+    outs = []
+    for kern in (bond_forces, bond_forces_parallel):
+        arrs = {k: st[k].copy() for k in ("bond_hist", "bond_pn", "bond_pt_", "bond_len")}
+        f = np.full_like(st["f"], 0.25)
+        e = np.array([0.0, 1.5])
+        kern(st["x"], it.seg, it.period, st["bond_pt"], st["bond_seg"], st["bond_law"], st["bond_gap0"],
+             st["bond_xi0"], it.czm_k0, it.czm_p_lim, it.czm_delta_res, it.czm_p_res, it.czm_dD_f,
+             it.czm_p_f, it.czm_magnitude, arrs["bond_hist"], arrs["bond_pn"], arrs["bond_pt_"],
+             arrs["bond_len"], f, e)
+        outs.append((f, e, arrs))
+    (f1, e1, a1), (f2, e2, a2) = outs
+    assert np.array_equal(f1, f2) and np.array_equal(e1, e2)
+    for k in a1:
+        assert np.array_equal(a1[k], a2[k], equal_nan=True), k

@@ -13,7 +13,7 @@ that no point moves more than ``skin / 4`` in one step.
 
 import numpy as np
 
-from ..kernels.bonds import bond_forces
+from ..kernels.bonds import bond_forces, bond_forces_parallel
 from ..kernels.contact import CLOSEST, CONTACT, PROJECTING, candidate_groups, group_geometry, mohr_coulomb_forces
 from ..kernels.detection import build_candidates, max_displacement
 
@@ -34,8 +34,10 @@ class Interface:
 
     REBUILD_FRACTION = 0.9
 
-    def __init__(self, components, body_group, group_names, contacts, period):
+    def __init__(self, components, body_group, group_names, contacts, period, threads=1):
         self.period = float(period) if period else 0.0
+        # [run] threads > 1: the bonds' laws in parallel (the serial kernel's bits)
+        self._bond_kernel = bond_forces_parallel if int(threads) > 1 else bond_forces
         self.group_names = list(group_names)
         self.components = components
         offs = [0]
@@ -388,7 +390,7 @@ class Interface:
         st["f"][:] = 0.0
         if "bond_pt" in st and len(st["bond_pt"]):
             eb = np.zeros(2)
-            bond_forces(st["x"], self.seg, self.period, st["bond_pt"],
+            self._bond_kernel(st["x"], self.seg, self.period, st["bond_pt"],
                         st["bond_seg"], st["bond_law"], st["bond_gap0"], st["bond_xi0"], self.czm_k0,
                         self.czm_p_lim, self.czm_delta_res, self.czm_p_res, self.czm_dD_f, self.czm_p_f,
                         self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_pt_"], st["bond_len"],

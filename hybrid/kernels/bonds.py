@@ -7,12 +7,13 @@ of length L opened uniformly by d carries p(d) L.  Openings are measured from th
 configuration: normal ``gap - gap0``, tangential ``(xi - xi0) * |segment|``.
 """
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
 from .contact import segment_frame
 
-__all__ = ["bond_forces", "bond_openings"]
+__all__ = ["bond_forces", "bond_forces_parallel", "bond_openings"]
 
 
 @njit(cache=True)
@@ -84,4 +85,72 @@ def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0
         f[a, 1] -= (1.0 - xi) * fny + (1.0 - xi0) * fty - cpl * ny
         f[b, 0] -= xi * fnx + xi0 * ftx + cpl * nx
         f[b, 1] -= xi * fny + xi0 * fty + cpl * ny
+    energy[0] = stored
+
+
+@njit(cache=True, parallel=True)
+def bond_forces_parallel(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
+                         law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
+                         bond_pn, bond_pt_, bond_len, f, energy):
+    """Threaded :func:`bond_forces` (same arguments), with the serial kernel's bits: the
+    bonds' laws in parallel (each bond's history is its own), then their forces and energies
+    added in bond order, with the same expressions, in one serial pass."""
+    m = bond_pt.shape[0]
+    work = np.empty((m, 8))  # force on i (2), minus forces on a, b (2 + 2), dissipation, stored
+    seg_ab = np.empty((m, 2), np.int64)
+    state = np.zeros(m, np.int8)  # 0 skipped (broken before), 1 forces, 2 forces and stored
+    for k in prange(m):
+        if hist[k, HIST_BROKEN] > 0.0:
+            bond_pn[k] = 0.0
+            bond_pt_[k] = 0.0
+            continue
+        i = bond_pt[k]
+        a, b, ln, tx, ty, xi, gap = segment_frame(x, seg, i, bond_seg[k], period)
+        law = bond_law[k]
+        open_n = gap - bond_gap0[k]
+        open_t = (xi - bond_xi0[k]) * ln
+        l = bond_len[k]
+        pn, pt, dd = czm_bond_update(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
+                                     law_pres[law], law_dDf[law], law_pf[law], law_mag[law], hist[k])
+        work[k, 6] = dd * l
+        state[k] = 1
+        if hist[k, HIST_BROKEN] == 0.0:
+            work[k, 7] = l * czm_stored_energy(open_n, open_t, law_k0[law], law_plim[law], law_dres[law],
+                                               law_pres[law], hist[k])
+            state[k] = 2
+        bond_pn[k] = pn
+        bond_pt_[k] = pt
+        bond_len[k] = l
+        nx = ty
+        ny = -tx
+        fnx = -l * pn * nx
+        fny = -l * pn * ny
+        ftx = -l * pt * tx
+        fty = -l * pt * ty
+        xi0 = bond_xi0[k]
+        cpl = l * pt * gap / ln
+        work[k, 0] = fnx + ftx
+        work[k, 1] = fny + fty
+        work[k, 2] = (1.0 - xi) * fnx + (1.0 - xi0) * ftx - cpl * nx
+        work[k, 3] = (1.0 - xi) * fny + (1.0 - xi0) * fty - cpl * ny
+        work[k, 4] = xi * fnx + xi0 * ftx + cpl * nx
+        work[k, 5] = xi * fny + xi0 * fty + cpl * ny
+        seg_ab[k, 0] = a
+        seg_ab[k, 1] = b
+    stored = 0.0
+    for k in range(m):
+        if state[k] == 0:
+            continue
+        energy[1] += work[k, 6]
+        if state[k] == 2:
+            stored += work[k, 7]
+        i = bond_pt[k]
+        a = seg_ab[k, 0]
+        b = seg_ab[k, 1]
+        f[i, 0] += work[k, 0]
+        f[i, 1] += work[k, 1]
+        f[a, 0] -= work[k, 2]
+        f[a, 1] -= work[k, 3]
+        f[b, 0] -= work[k, 4]
+        f[b, 1] -= work[k, 5]
     energy[0] = stored
