@@ -20,6 +20,9 @@ __all__ = [
     "mls_scatter",
     "mls_kick",
     "mls_kick_parallel",
+    "mls_scatter_parallel",
+    "mls_drift_free_parallel",
+    "mls_drift_imposed",
     "mls_drift",
     "mls_imposed_reactions",
     "mls_pressure",
@@ -236,6 +239,45 @@ def mls_kick(inv_m, free, f, h, v):
             v[i, 0] += s * f[i, 0]
         if free[i, 1]:
             v[i, 1] += s * f[i, 1]
+
+
+@njit(cache=True, parallel=True)
+def mls_scatter_parallel(t_ptr, t_owner, t_entry, phi, fb, f):
+    """Threaded :func:`mls_scatter` by field node, through the transposed table: node j's
+    entries ``t_entry[t_ptr[j]:t_ptr[j + 1]]`` (and their boundary points ``t_owner``) in the
+    serial kernel's order, so that every node adds the same terms in the same order."""
+    for j in prange(t_ptr.shape[0] - 1):
+        fx = f[j, 0]
+        fy = f[j, 1]
+        for q in range(t_ptr[j], t_ptr[j + 1]):
+            k = t_entry[q]
+            b = t_owner[q]
+            fx += phi[k] * fb[b, 0]
+            fy += phi[k] * fb[b, 1]
+        f[j, 0] = fx
+        f[j, 1] = fy
+
+
+@njit(cache=True, parallel=True)
+def mls_drift_free_parallel(free, h, v, u):
+    """The free-DOF part of :func:`mls_drift`, threaded (element-wise)."""
+    for i in prange(u.shape[0]):
+        if free[i, 0]:
+            u[i, 0] += h * v[i, 0]
+        if free[i, 1]:
+            u[i, 1] += h * v[i, 1]
+
+
+@njit(cache=True)
+def mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, v, u):
+    """The imposed-DOF part of :func:`mls_drift`."""
+    for k in range(imp_node.shape[0]):
+        i = imp_node[k]
+        c = imp_comp[k]
+        a = tab_ptr[imp_table[k]]
+        b = tab_ptr[imp_table[k] + 1]
+        u[i, c] += _table_integral(tab_t, tab_v, a, b, t, t + h)
+        v[i, c] = _table_value(tab_t, tab_v, a, b, t + h)[0]
 
 
 @njit(cache=True, parallel=True)

@@ -16,7 +16,10 @@ from hybrid.kernels.mls_force import (
     mls_kick,
     mls_kick_parallel,
     mls_pressure,
+    mls_drift_free_parallel,
+    mls_drift_imposed,
     mls_scatter,
+    mls_scatter_parallel,
 )
 from hybrid.meshfree.grain import grain_tables
 from hybrid.meshfree.loads import compile_loads
@@ -307,7 +310,11 @@ class MeshfreeComponent(Component):
         if pres:
             xb0 = np.empty((self._n_bnd, 2))
             mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, u, xb0)
-        mls_drift(st.get("free", self.free), ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+        if self._parallel:
+            mls_drift_free_parallel(st.get("free", self.free), h, st["node_v"], st["node_u"])
+            mls_drift_imposed(ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+        else:
+            mls_drift(st.get("free", self.free), ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
         if grav:
             w[0] += float(self.gravity @ (self.node_m @ u - s0))
         if imp:
@@ -326,7 +333,11 @@ class MeshfreeComponent(Component):
 
     def add_boundary_forces(self, st, f):
         """Add forces on boundary points (n_boundary, 2) N/m to the nodes through the same phi."""
-        mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, np.ascontiguousarray(f, dtype=np.float64), st["node_f"])
+        fb = np.ascontiguousarray(f, dtype=np.float64)
+        if self._parallel:
+            mls_scatter_parallel(self._t_ptr, self._t_owner, self._t_entry, self.b_phi, fb, st["node_f"])
+        else:
+            mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, fb, st["node_f"])
 
     def positions(self, st):
         """Nodal position parameters X + u, (n, 2) µm (not the material points: MLS)."""
@@ -428,5 +439,13 @@ class MeshfreeComponent(Component):
         return int(bad[0] - self.body_gp[k]), int(self.body_index[k])
 
     def set_parallel(self, on=True):
-        """Use the bodies-in-parallel force kernel (deterministic: one thread per body)."""
+        """Use the threaded kernels (each gives the serial kernel's bits): internal forces by
+        body, gather, kick and drift by row, the scatter by node through the transposed
+        boundary table (built here once)."""
         self._parallel = bool(on) and len(self.body_index) > 1
+        if self._parallel and not hasattr(self, "_t_ptr"):
+            # entries sorted by node, stably: each node's terms in the serial order (b, k)
+            order = np.argsort(self.b_nbr, kind="stable").astype(np.int64)
+            self._t_entry = order
+            self._t_owner = self.b_owner[order].astype(np.int64)
+            self._t_ptr = np.concatenate([[0], np.cumsum(np.bincount(self.b_nbr, minlength=self.n_nodes))]).astype(np.int64)
