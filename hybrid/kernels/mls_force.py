@@ -20,7 +20,6 @@ __all__ = [
     "mls_scatter",
     "mls_kick",
     "mls_kick_parallel",
-    "mls_scatter_parallel",
     "mls_drift_free_parallel",
     "mls_drift_imposed",
     "mls_drift",
@@ -239,23 +238,6 @@ def mls_kick(inv_m, free, f, h, v):
             v[i, 0] += s * f[i, 0]
         if free[i, 1]:
             v[i, 1] += s * f[i, 1]
-
-
-@njit(cache=True, parallel=True)
-def mls_scatter_parallel(t_ptr, t_owner, t_entry, phi, fb, f):
-    """Threaded :func:`mls_scatter` by field node, through the transposed table: node j's
-    entries ``t_entry[t_ptr[j]:t_ptr[j + 1]]`` (and their boundary points ``t_owner``) in the
-    serial kernel's order, so that every node adds the same terms in the same order."""
-    for j in prange(t_ptr.shape[0] - 1):
-        fx = f[j, 0]
-        fy = f[j, 1]
-        for q in range(t_ptr[j], t_ptr[j + 1]):
-            k = t_entry[q]
-            b = t_owner[q]
-            fx += phi[k] * fb[b, 0]
-            fy += phi[k] * fb[b, 1]
-        f[j, 0] = fx
-        f[j, 1] = fy
 
 
 @njit(cache=True, parallel=True)

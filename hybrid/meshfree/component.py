@@ -19,7 +19,6 @@ from hybrid.kernels.mls_force import (
     mls_drift_free_parallel,
     mls_drift_imposed,
     mls_scatter,
-    mls_scatter_parallel,
 )
 from hybrid.meshfree.grain import grain_tables
 from hybrid.meshfree.loads import compile_loads
@@ -333,11 +332,9 @@ class MeshfreeComponent(Component):
 
     def add_boundary_forces(self, st, f):
         """Add forces on boundary points (n_boundary, 2) N/m to the nodes through the same phi."""
-        fb = np.ascontiguousarray(f, dtype=np.float64)
-        if self._parallel:
-            mls_scatter_parallel(self._t_ptr, self._t_owner, self._t_entry, self.b_phi, fb, st["node_f"])
-        else:
-            mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, fb, st["node_f"])
+        # serial: a node-centric threaded scatter measured slower (2.1 against 1.6-1.9 ms on
+        # the paper's scene), its indirect reads cost more than the second core gives
+        mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, np.ascontiguousarray(f, dtype=np.float64), st["node_f"])
 
     def positions(self, st):
         """Nodal position parameters X + u, (n, 2) µm (not the material points: MLS)."""
@@ -440,12 +437,5 @@ class MeshfreeComponent(Component):
 
     def set_parallel(self, on=True):
         """Use the threaded kernels (each gives the serial kernel's bits): internal forces by
-        body, gather, kick and drift by row, the scatter by node through the transposed
-        boundary table (built here once)."""
+        body, gather, kick and drift by row (the scatter stays serial)."""
         self._parallel = bool(on) and len(self.body_index) > 1
-        if self._parallel and not hasattr(self, "_t_ptr"):
-            # entries sorted by node, stably: each node's terms in the serial order (b, k)
-            order = np.argsort(self.b_nbr, kind="stable").astype(np.int64)
-            self._t_entry = order
-            self._t_owner = self.b_owner[order].astype(np.int64)
-            self._t_ptr = np.concatenate([[0], np.cumsum(np.bincount(self.b_nbr, minlength=self.n_nodes))]).astype(np.int64)
