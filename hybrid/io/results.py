@@ -20,6 +20,10 @@ from ..units import UNITS_LINE
 __all__ = ["ResultWriter", "read_summary", "ENERGY_KEYS"]
 
 ENERGY_KEYS = ("kinetic", "elastic", "contact", "dissipated", "removed", "external_work")
+#: per-frame datasets of a rigid body (and their shape after the frame axis), of /wear
+RIGID_KEYS = (("position", (2,)), ("velocity", (2,)), ("angle", ()), ("angular_velocity", ()),
+              ("force", (2,)))
+WEAR_KEYS = ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected")
 
 
 def _grow(ds, row):
@@ -70,8 +74,7 @@ class ResultWriter:
             for name in self.rigid.names:
                 g = f.create_group(f"bodies/{name}")
                 ds = {}
-                for key, shape in (("position", (2,)), ("velocity", (2,)), ("angle", ()),
-                                   ("angular_velocity", ()), ("force", (2,))):
+                for key, shape in RIGID_KEYS:
                     ds[key] = g.create_dataset(key, (0,) + shape, maxshape=(None,) + shape,
                                                dtype="f8", chunks=(64,) + shape)
                 self.rigid_ds.append(ds)
@@ -99,7 +102,7 @@ class ResultWriter:
                                                  dtype="f8", chunks=(256, 2)))
         self.wear_ds = {}
         if case.wear is not None:
-            for key in ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected"):
+            for key in WEAR_KEYS:
                 self.wear_ds[key] = f.create_dataset(f"wear/{key}", (0,), maxshape=(None,),
                                                      dtype="f8", chunks=(256,))
         from ..integrate import LIMIT_TERMS
@@ -128,8 +131,7 @@ class ResultWriter:
     def _bind(self, f):
         """Dataset handles of an existing file (the layout ``__init__`` creates)."""
         self.rigid = self.model.component("rigid")
-        self.rigid_ds = [{key: f[f"bodies/{name}/{key}"] for key in
-                          ("position", "velocity", "angle", "angular_velocity", "force")}
+        self.rigid_ds = [{key: f[f"bodies/{name}/{key}"] for key, _ in RIGID_KEYS}
                          for name in (self.rigid.names if self.rigid is not None else [])]
         self.node_ds = {}
         if "nodes" in f:
@@ -138,7 +140,7 @@ class ResultWriter:
                     if isinstance(ds, h5py.Dataset) and ds.maxshape[0] is None:
                         self.node_ds[(group, key)] = ds
         self.load_ds = [f[f"loads/{k}/reaction"] for k in range(len(self.model.case.loads))]
-        self.wear_ds = {key: f[f"wear/{key}"] for key in ("h_d", "h_w", "Ra", "Rq", "Rsk", "Rku", "ejected")
+        self.wear_ds = {key: f[f"wear/{key}"] for key in WEAR_KEYS
                         if self.model.case.wear is not None}
         self.contacts = "contacts" in f
 

@@ -195,13 +195,18 @@ def mls_gather(ptr, nbr, phi, base, a, out):
     out : (n_b, 2) float
     """
     for b in range(ptr.shape[0] - 1):
-        sx = base[b, 0]
-        sy = base[b, 1]
-        for k in range(ptr[b], ptr[b + 1]):
-            sx += phi[k] * a[nbr[k], 0]
-            sy += phi[k] * a[nbr[k], 1]
-        out[b, 0] = sx
-        out[b, 1] = sy
+        _gather_row(b, ptr, nbr, phi, base, a, out)
+
+
+@njit(cache=True, inline="always")
+def _gather_row(b, ptr, nbr, phi, base, a, out):
+    sx = base[b, 0]
+    sy = base[b, 1]
+    for k in range(ptr[b], ptr[b + 1]):
+        sx += phi[k] * a[nbr[k], 0]
+        sy += phi[k] * a[nbr[k], 1]
+    out[b, 0] = sx
+    out[b, 1] = sy
 
 
 @njit(cache=True, parallel=True)
@@ -209,13 +214,7 @@ def mls_gather_parallel(ptr, nbr, phi, base, a, out):
     """Threaded :func:`mls_gather`: every boundary point's sum in one iteration, in the same
     order (the serial kernel's bits whatever the number of threads)."""
     for b in prange(ptr.shape[0] - 1):
-        sx = base[b, 0]
-        sy = base[b, 1]
-        for k in range(ptr[b], ptr[b + 1]):
-            sx += phi[k] * a[nbr[k], 0]
-            sy += phi[k] * a[nbr[k], 1]
-        out[b, 0] = sx
-        out[b, 1] = sy
+        _gather_row(b, ptr, nbr, phi, base, a, out)
 
 
 @njit(cache=True)
@@ -233,21 +232,31 @@ def mls_scatter(ptr, nbr, phi, fb, f):
 def mls_kick(inv_m, free, f, h, v):
     """v += h f / m on free DOFs; free : (n, 2) bool, inv_m : (n,) float."""
     for i in range(v.shape[0]):
-        s = h * inv_m[i]
-        if free[i, 0]:
-            v[i, 0] += s * f[i, 0]
-        if free[i, 1]:
-            v[i, 1] += s * f[i, 1]
+        _kick_row(i, inv_m, free, f, h, v)
+
+
+@njit(cache=True, inline="always")
+def _kick_row(i, inv_m, free, f, h, v):
+    s = h * inv_m[i]
+    if free[i, 0]:
+        v[i, 0] += s * f[i, 0]
+    if free[i, 1]:
+        v[i, 1] += s * f[i, 1]
+
+
+@njit(cache=True, inline="always")
+def _drift_row(i, free, h, v, u):
+    if free[i, 0]:
+        u[i, 0] += h * v[i, 0]
+    if free[i, 1]:
+        u[i, 1] += h * v[i, 1]
 
 
 @njit(cache=True, parallel=True)
 def mls_drift_free_parallel(free, h, v, u):
     """The free-DOF part of :func:`mls_drift`, threaded (element-wise)."""
     for i in prange(u.shape[0]):
-        if free[i, 0]:
-            u[i, 0] += h * v[i, 0]
-        if free[i, 1]:
-            u[i, 1] += h * v[i, 1]
+        _drift_row(i, free, h, v, u)
 
 
 @njit(cache=True)
@@ -266,11 +275,7 @@ def mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h
 def mls_kick_parallel(inv_m, free, f, h, v):
     """Threaded :func:`mls_kick` (element-wise: the serial kernel's bits)."""
     for i in prange(v.shape[0]):
-        s = h * inv_m[i]
-        if free[i, 0]:
-            v[i, 0] += s * f[i, 0]
-        if free[i, 1]:
-            v[i, 1] += s * f[i, 1]
+        _kick_row(i, inv_m, free, f, h, v)
 
 
 @njit(cache=True)
@@ -315,17 +320,8 @@ def mls_drift(free, imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, 
     tab_v : (n_rows,) float, m/s
     """
     for i in range(u.shape[0]):
-        if free[i, 0]:
-            u[i, 0] += h * v[i, 0]
-        if free[i, 1]:
-            u[i, 1] += h * v[i, 1]
-    for k in range(imp_node.shape[0]):
-        i = imp_node[k]
-        c = imp_comp[k]
-        a = tab_ptr[imp_table[k]]
-        b = tab_ptr[imp_table[k] + 1]
-        u[i, c] += _table_integral(tab_t, tab_v, a, b, t, t + h)
-        v[i, c] = _table_value(tab_t, tab_v, a, b, t + h)[0]
+        _drift_row(i, free, h, v, u)
+    mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, v, u)
 
 
 @njit(cache=True)
