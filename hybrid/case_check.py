@@ -13,6 +13,7 @@ import numbers
 import numpy as np
 
 from hybrid.errors import CaseError
+from hybrid.geometry import polygon_area, polygon_defect
 
 __all__ = [
     "MISSING",
@@ -263,17 +264,6 @@ def x_extent(shape):
     return float(np.max(x) - np.min(x))
 
 
-def _orient(ax, ay, bx, by, cx, cy):
-    """Sign of the turn a -> b -> c (cross product), elementwise."""
-    return np.sign((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
-
-
-def _on_segment(ax, ay, bx, by, px, py):
-    """Whether a point p known to be collinear with a-b lies within its bounding box."""
-    return ((np.minimum(ax, bx) <= px) & (px <= np.maximum(ax, bx))
-            & (np.minimum(ay, by) <= py) & (py <= np.maximum(ay, by)))
-
-
 def check_polygon(where, key, value):
     """Validate a polygon and return its vertices counter-clockwise.
 
@@ -330,35 +320,15 @@ def check_extent(where, key, value, points, edges):
 
 
 def _simple_ccw(where, key, value, pts, p, q):
-    n = len(p)
     extent = float(np.max(p.max(axis=0) - p.min(axis=0)))
-    ax, ay, bx, by = p[:, 0], p[:, 1], q[:, 0], q[:, 1]
-    for i in range(n):
-        # adjacent edge i+1 shares vertex i+1: refused only when it folds back onto edge i
-        k = (i + 1) % n
-        ex, ey = bx[i] - ax[i], by[i] - ay[i]
-        fx, fy = bx[k] - ax[k], by[k] - ay[k]
-        if ex * fy - ey * fx == 0.0 and ex * fx + ey * fy < 0.0:
-            where.fail(f"edges {i} and {k} fold back onto each other: the polygon is not "
-                       "simple", key, value)
-        j = np.arange(i + 2, n if i > 0 else n - 1)
-        if len(j) == 0:
-            continue
-        cx, cy, dx, dy = ax[j], ay[j], bx[j], by[j]
-        o1 = _orient(ax[i], ay[i], bx[i], by[i], cx, cy)
-        o2 = _orient(ax[i], ay[i], bx[i], by[i], dx, dy)
-        o3 = _orient(cx, cy, dx, dy, ax[i], ay[i])
-        o4 = _orient(cx, cy, dx, dy, bx[i], by[i])
-        hit = (o1 * o2 < 0) & (o3 * o4 < 0)
-        hit |= (o1 == 0) & _on_segment(ax[i], ay[i], bx[i], by[i], cx, cy)
-        hit |= (o2 == 0) & _on_segment(ax[i], ay[i], bx[i], by[i], dx, dy)
-        hit |= (o3 == 0) & _on_segment(cx, cy, dx, dy, ax[i], ay[i])
-        hit |= (o4 == 0) & _on_segment(cx, cy, dx, dy, bx[i], by[i])
-        if hit.any():
-            jj = int(j[np.argmax(hit)])
-            where.fail(f"edges {i} and {jj} intersect: the polygon must be simple (no self "
-                       "intersection)", key, value)
-    area = 0.5 * float(np.sum(ax * by - bx * ay))
+    defect = polygon_defect(p)
+    if defect is not None and defect[0] == "fold":
+        where.fail(f"edges {defect[1]} and {defect[2]} fold back onto each other: the polygon "
+                   "is not simple", key, value)
+    if defect is not None:
+        where.fail(f"edges {defect[1]} and {defect[2]} intersect: the polygon must be simple "
+                   "(no self intersection)", key, value)
+    area = polygon_area(p)
     if not math.isfinite(area):
         where.fail("coordinates too large to compute the area", key, value)
     if not abs(area) > 1e-12 * extent * extent:

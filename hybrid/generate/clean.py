@@ -19,13 +19,9 @@ import math
 
 import numpy as np
 
-__all__ = ["clean_cells", "polygon_area"]
+from hybrid.geometry import polygon_area
 
-
-def polygon_area(p):
-    """Signed area (µm^2) of a polygon ``p (n, 2)``: positive when counter-clockwise."""
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+__all__ = ["clean_cells"]
 
 
 class _Graph:

@@ -18,7 +18,7 @@ from scipy.optimize import linprog
 
 from hybrid.generate import sizes as _sizes
 from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
-from hybrid.generate.clean import polygon_area
+from hybrid.geometry import polygon_area, polygon_centroid
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 
 __all__ = ["validate", "spectrum", "unit_contour", "generate", "expand", "DEFAULT_SIZE"]
@@ -126,7 +126,7 @@ def _fit(cell, q):
     res = linprog([0.0, 0.0, -1.0], A_ub=a_ub, b_ub=b_ub, bounds=[(None, None)] * 2 + [(0, None)],
                   method="highs")
     if res.status != 0:
-        return 0.0, _centroid(cell)
+        return 0.0, polygon_centroid(cell)
     return float(res.x[2]), res.x[:2]
 
 
@@ -194,13 +194,6 @@ def generate(table, run, rng):
     info = {"target_sizes": np.sort(d), "shrunk": shrunk, "cells": polys_cell,
             "solid_fraction": float(sum(polygon_area(p) for p in out) / box.area), **rinfo}
     return out, info
-
-
-def _centroid(p):
-    x, y = p[:, 0], p[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cr = x * yn - xn * y
-    return np.array([((x + xn) * cr).sum(), ((y + yn) * cr).sum()]) / (3.0 * cr.sum())
 
 
 def expand(table, run, rng):

@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.path import Path
 from scipy.spatial import cKDTree
 
-from hybrid.generate.clean import polygon_area
+from hybrid.geometry import polygon_area
 
 
 __all__ = ["equivalent_diameters", "boundary_within", "bonded_fraction", "overlapping_pairs", "fourier_descriptors"]

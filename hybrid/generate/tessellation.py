@@ -11,12 +11,9 @@ side of the periodic seam are one vertex of the tessellation, exactly ``L`` apar
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
+from hybrid.geometry import cross2, triangle_area
+
 __all__ = ["Box", "augment", "cell_areas", "relax_to_areas", "histogram_error", "tessellate"]
-
-
-def _cross(a, b):
-    """z-component of the cross product of 2-vectors (last axis), broadcasting."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 class Box:
@@ -82,20 +79,16 @@ def augment(seeds, box, band):
 def _triangles(pts):
     tri = Delaunay(pts).simplices.astype(np.int64)
     a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
-    cw = _cross(b - a, c - a) < 0
+    cw = cross2(b - a, c - a) < 0
     tri[cw] = tri[cw][:, [0, 2, 1]]
     a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
     # circumcentres
     ba, ca = b - a, c - a
-    d = 2.0 * _cross(ba, ca)
+    d = 2.0 * cross2(ba, ca)
     bb, cc = np.sum(ba * ba, 1), np.sum(ca * ca, 1)
     ux = (ca[:, 1] * bb - ba[:, 1] * cc) / d
     uy = (ba[:, 0] * cc - ca[:, 0] * bb) / d
     return tri, a + np.column_stack([ux, uy])
-
-
-def _signed_area(p, q, r):
-    return 0.5 * _cross(q - p, r - p)
 
 
 def cell_areas(seeds, box, band):
@@ -119,7 +112,7 @@ def cell_areas(seeds, box, band):
         i, j, k, c = i[sel], j[sel], k[sel], cc[sel]
         p = pts[i]
         mij, mik = 0.5 * (p + pts[j]), 0.5 * (p + pts[k])
-        a1, a2 = _signed_area(p, mij, c), _signed_area(p, c, mik)
+        a1, a2 = triangle_area(p, mij, c), triangle_area(p, c, mik)
         np.add.at(area, i, a1 + a2)
         np.add.at(mom, i, a1[:, None] * (p + mij + c) / 3 + a2[:, None] * (p + c + mik) / 3)
     e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])

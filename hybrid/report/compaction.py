@@ -11,7 +11,7 @@ import tomllib
 
 import numpy as np
 
-from ..rigid.geometry import polygon_mass_properties
+from ..geometry import polygon_mass_properties
 from ..units import density_to_internal
 
 __all__ = ["sliding_start", "compaction_check"]

@@ -5,7 +5,7 @@ import pytest
 
 from hybrid.generate import expand, validate_generator
 from hybrid.generate import fourier_debris as fd
-from hybrid.generate.clean import polygon_area
+from hybrid.geometry import polygon_area
 from hybrid.generate.metrics import equivalent_diameters, fourier_descriptors, overlapping_pairs
 
 L = 100.0

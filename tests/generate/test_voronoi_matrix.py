@@ -8,7 +8,7 @@ import pytest
 from hybrid.errors import CaseError
 from hybrid.generate import expand, validate_generator
 from hybrid.generate import voronoi_matrix as vm
-from hybrid.generate.clean import polygon_area
+from hybrid.geometry import polygon_area
 from hybrid.generate.metrics import bonded_fraction, boundary_within
 from hybrid.roughness import moments, profile
 

@@ -1,1 +1,0 @@
-"""Users' studies: verification drivers, error against run time, sweeps, comparisons."""
