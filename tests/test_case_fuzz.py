@@ -778,7 +778,7 @@ def test_case_fuzz_regression_orientation_huge_builds(build_case):
     ([(("bodies", 0, "rectangle"), [0.0, -9.0, 12.0, -5.0])], ["overlap"]),
 ], ids=["load", "garbage-mesh", "overlap"])
 def test_case_fuzz_cli_refuses_bad_case(build_case, tmp_path, edits, words):
-    from hybrid.case_toml import dumps
+    from hybrid.case.text import dumps
 
     case, folder = build_case
     case = _edit(copy.deepcopy(case), edits)

@@ -20,7 +20,7 @@ import sys
 
 import pytest
 
-from hybrid.case_toml import dumps
+from hybrid.case.text import dumps
 from tests.helpers import assert_same_results
 from tests.io.cases import deformable_case
 
@@ -249,12 +249,12 @@ def test_parallel_bond_kernel_gives_the_serial_bits():
     assert np.any(st["bond_hist"][:, 0] > 0)
     outs = []
     for kern in (bond_forces, bond_forces_parallel):
-        arrs = {k: st[k].copy() for k in ("bond_hist", "bond_pn", "bond_pt_", "bond_len")}
+        arrs = {k: st[k].copy() for k in ("bond_hist", "bond_pn", "bond_ptan", "bond_len")}
         f = np.full_like(st["f"], 0.25)
         e = np.array([0.0, 1.5])
         kern(st["x"], it.seg, it.period, st["bond_pt"], st["bond_seg"], st["bond_law"], st["bond_gap0"],
              st["bond_xi0"], it.czm_k0, it.czm_p_lim, it.czm_delta_res, it.czm_p_res, it.czm_dD_f,
-             it.czm_p_f, it.czm_magnitude, arrs["bond_hist"], arrs["bond_pn"], arrs["bond_pt_"],
+             it.czm_p_f, it.czm_magnitude, arrs["bond_hist"], arrs["bond_pn"], arrs["bond_ptan"],
              arrs["bond_len"], f, e)
         outs.append((f, e, arrs))
     (f1, e1, a1), (f2, e2, a2) = outs

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import hybrid
-from hybrid.case_toml import dumps
+from hybrid.case.text import dumps
 from hybrid.guard import InstabilityError, StabilityWarning
 from hybrid.io.checkpoint import checkpoint_path, load_checkpoint, read_position
 from tests.helpers import assert_same_results

@@ -14,7 +14,7 @@ MODELS = ("rigid", "meshfree", "fem")
 #: (they stand far above what a run can hold, and keep the arithmetic of sizes finite)
 MAX_GRAINS = 100_000
 MAX_NODES_PER_GRAIN = 10_000_000
-#: µm: the largest coordinate or node spacing (as for bodies: hybrid.case_check.LENGTH_MAX)
+#: µm: the largest coordinate or node spacing (as for bodies: hybrid.case.check.LENGTH_MAX)
 LENGTH_MAX = 1e9
 #: most seed moves of the size relaxation (``max_iterations``; 300 by default)
 MAX_ITERATIONS = 100_000

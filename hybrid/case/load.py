@@ -15,11 +15,11 @@ import tomllib
 
 import numpy as np
 
-from hybrid.case_check import (LARGE, LENGTH_MAX, MISSING, Where, as_real, check_extent,
+from hybrid.case.check import (LARGE, LENGTH_MAX, MISSING, Where, as_real, check_extent,
                                check_keys, check_polygon, get_bool, get_choice, get_int,
                                get_name, get_real, get_vec2, node_estimate, x_extent)
-from hybrid.case_loads import validate_loads
-from hybrid.case_toml import dumps
+from hybrid.case.loads import validate_loads
+from hybrid.case.text import dumps, plain
 from hybrid.errors import CaseError
 
 __all__ = ["Case", "load_case"]
@@ -365,19 +365,6 @@ def _validate(raw, file, base_dir):
                 generators=generators, wear=wear, output=output)
 
 
-def _plain(value):
-    """A deep copy of a dict case with tuples and numpy arrays as lists, paths as strings."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, os.PathLike):
-        return os.fspath(value)
-    return copy.copy(value)
-
-
 def _read(path):
     try:
         with open(path, "rb") as fh:
@@ -424,7 +411,7 @@ def load_case(path_or_dict, *, base_dir=None):
     if isinstance(path_or_dict, dict):
         file, text = "<dict>", None
         try:
-            raw = _plain(path_or_dict)
+            raw = plain(path_or_dict)
         except RecursionError:
             raise CaseError("the case is nested too deeply (or contains itself)", file) from None
         folder = os.getcwd()

@@ -1,4 +1,4 @@
-"""Validation of the ``[[loads]]`` tables of a case (used by :mod:`hybrid.case`).
+"""Validation of the ``[[loads]]`` tables of a case (used by :mod:`hybrid.case.load`).
 
 Each load names a body, an edge (deformable bodies only) and exactly one condition among
 ``fix``, ``velocity``, ``velocity_table``, ``pressure``, ``force``, ``force_table``,
@@ -7,7 +7,7 @@ normalised to ``{"index", "body", "edge", "kind", "value"}`` with ``"free"`` com
 ``None``. See ``docs/case-format.md``.
 """
 
-from hybrid.case_check import MISSING, as_real, as_real_or_free, check_keys, get_vec2
+from hybrid.case.check import MISSING, as_real, as_real_or_free, check_keys, get_vec2
 
 __all__ = ["validate_loads", "LOAD_KINDS", "EDGES"]
 
@@ -131,7 +131,7 @@ def validate_loads(top, tables, bodies):
 
     Parameters
     ----------
-    top : hybrid.case_check.Where
+    top : hybrid.case.check.Where
         The case-level place (its file).
     tables : list of dict
         The raw ``[[loads]]`` tables.

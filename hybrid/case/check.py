@@ -3,7 +3,7 @@
 Every check takes a :class:`Where` (the file and the table being read) and raises
 :class:`hybrid.errors.CaseError` naming the file, the table, the key and the value. Booleans are
 never numbers; integers are accepted where a float is asked; NaN and infinities are refused.
-Used by :mod:`hybrid.case`.
+Used by :mod:`hybrid.case.load`, :mod:`hybrid.case.loads` and the generators.
 """
 
 import difflib
