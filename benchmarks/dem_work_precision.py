@@ -12,7 +12,7 @@ import os
 
 import numpy as np
 
-from hybrid.study.impacts import flat_impact, oblique_impact
+from hybrid.verify.impacts import flat_impact, oblique_impact
 
 SAFETIES = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125]
 

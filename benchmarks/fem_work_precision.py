@@ -14,7 +14,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from hybrid.fem.verify import flamant, hertz  # noqa: E402
+from hybrid.verify.fem import flamant, hertz  # noqa: E402
 
 FLAMANT_H = {"P1": (0.25, 0.125, 0.0625, 0.03125, 0.015625),
              "Q1": (0.25, 0.125, 0.0625, 0.03125, 0.015625),

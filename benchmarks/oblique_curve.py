@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from hybrid.study.impacts import oblique_impact
+from hybrid.verify.impacts import oblique_impact
 
 
 def main():

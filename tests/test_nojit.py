@@ -13,7 +13,7 @@ import numpy as np
 import hybrid
 from tests.test_wear import _row_of_grains
 out = {}
-r = hybrid.study.impacts.flat_impact(a=2.0, spacing=0.5, dt_safety=0.2)
+r = hybrid.verify.impacts.flat_impact(a=2.0, spacing=0.5, dt_safety=0.2)
 out["flat"] = [r["duration"], r["rebound"], r["steps"]]
 sc = hybrid.build_scene(_row_of_grains())
 sc.step(60)
@@ -28,7 +28,7 @@ def _run(nojit):
     if nojit:
         env["NUMBA_DISABLE_JIT"] = "1"
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    r = subprocess.run([sys.executable, "-c", "import hybrid.study.impacts\n" + _SCRIPT], cwd=root, env=env,
+    r = subprocess.run([sys.executable, "-c", "import hybrid.verify.impacts\n" + _SCRIPT], cwd=root, env=env,
                        capture_output=True, text=True, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
 

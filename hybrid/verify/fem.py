@@ -1,4 +1,4 @@
-"""Analytic verification cases of the FEM base, run by the explicit solver users run.
+"""Analytic verification cases of the FEM bodies: Flamant (relaxed explicitly), Hertz 2D.
 
 Used by tests/verification/test_fem_*.py and benchmarks/fem_work_precision.py.
 """
@@ -9,6 +9,7 @@ import numpy as np
 
 from hybrid.fem.component import FemComponent
 from hybrid.fem.solve import relax
+from hybrid.verify.hertz import hertz_measure
 
 __all__ = ["flamant_stress", "flamant", "stress_error", "hertz", "hertz_case"]
 
@@ -116,9 +117,8 @@ def hertz(element, h, E=2110.0, nu=0.3, R=10.0, P=100.0, duration=0.25):
     """Run :func:`hertz_case` through ``hybrid.build_scene`` and measure the contact.
 
     The contact forces on the block's top nodes are the total nodal forces minus the
-    block's own (internal, damping); the half-width is ``a = 2 sqrt(sum F x^2 / sum F)``
-    (the second moment of the Hertz pressure is a^2 / 4), the peak pressure is the largest
-    nodal force over its tributary length.
+    block's own (internal, damping), measured against Hertz by
+    :func:`hybrid.verify.hertz.hertz_measure` at the nodes' reference x.
 
     Returns
     -------
@@ -141,15 +141,9 @@ def hertz(element, h, E=2110.0, nu=0.3, R=10.0, P=100.0, duration=0.25):
         st[k][...] = v
     bn = comp.boundary_node
     top = np.isclose(comp.node_X[bn, 1], 0.0)
-    F = -f_contact[bn[top], 1]
-    x = comp.node_X[bn[top], 0]
-    Es = E / (1 - nu * nu)
-    a_h = np.sqrt(4 * P * R / (np.pi * Es))
-    p0 = 2 * P / (np.pi * a_h)
-    a = 2 * np.sqrt(np.sum(F * x * x) / np.sum(F))
-    p = np.max(F / comp.boundary_length[top])
-    res = {"element": element, "h": h, "dofs": 2 * comp.n_nodes, "a_ratio": a / a_h,
-           "p_ratio": p / p0, "force_ratio": F.sum() / P}
-    res["error"] = max(abs(res["a_ratio"] - 1), abs(res["p_ratio"] - 1))
+    m = hertz_measure(-f_contact[bn[top], 1], comp.node_X[bn[top], 0], comp.boundary_length[top],
+                      E, nu, R, P)
+    res = {"element": element, "h": h, "dofs": 2 * comp.n_nodes}
+    res.update({k: m[k] for k in ("a_ratio", "p_ratio", "force_ratio", "error")})
     res["wall_s"] = time.perf_counter() - t0
     return res

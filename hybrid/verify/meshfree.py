@@ -7,7 +7,9 @@ import time
 
 import numpy as np
 
-__all__ = ["hertz_case", "hertz_measure", "hertz"]
+from hybrid.verify.hertz import hertz_measure
+
+__all__ = ["hertz_case", "contact_measure", "hertz"]
 
 
 def hertz_case(h, E=2110.0, nu=0.3, R=10.0, a_target=1.0, width=16.0, depth=8.0, sides=2000,
@@ -45,17 +47,17 @@ def hertz_case(h, E=2110.0, nu=0.3, R=10.0, a_target=1.0, width=16.0, depth=8.0,
     }
 
 
-def hertz_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
+def contact_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
     """Half-width and peak pressure of the contact from the interface's per-group forces.
 
     The normal force of each contact group ``g_fn`` (N/m) acts at its boundary point
-    ``x[grp_pt]``; the pressure is ``g_fn / g_len`` (tributary length projected on the
-    facet); the half-width is ``a = 2 sqrt(sum F x^2 / sum F)`` (the Hertz pressure's second
-    moment is a^2 / 4), x measured from the cylinder's axis.
+    ``x[grp_pt]``, x measured from the cylinder's axis, with the tributary length ``g_len``
+    (projected on the facet); :func:`hybrid.verify.hertz.hertz_measure` compares them with
+    Hertz.
 
     Returns
     -------
-    dict with ``a, p_max, force`` and, against Hertz, ``a_ratio, p_ratio, force_ratio``.
+    dict: :func:`hybrid.verify.hertz.hertz_measure`.
     """
     si = scene.state.iface
     mf = scene.model.component("meshfree")
@@ -64,19 +66,10 @@ def hertz_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
         raise ValueError("the block's boundary points must be the node side of the contact")
     fn = si["g_fn"]
     on = fn > 0
-    pts = si["grp_pt"][on]
-    x = si["x"][pts, 0]
-    F = fn[on]
-    p = F / si["g_len"][on]
+    x = si["x"][si["grp_pt"][on], 0]
     rigid = scene.model.component("rigid")
     xc = scene.state.comp[scene.model.components.index(rigid)]["q"][0, 0]
-    x = x - xc
-    Es = E / (1.0 - nu * nu)
-    a = 2.0 * np.sqrt(np.sum(F * x * x) / np.sum(F))
-    a_h = np.sqrt(4.0 * P * R / (np.pi * Es))
-    p0 = 2.0 * P / (np.pi * a_h)
-    return {"a": a, "p_max": float(p.max()), "force": float(F.sum()), "a_ratio": a / a_h,
-            "p_ratio": float(p.max()) / p0, "force_ratio": float(F.sum()) / P, "x": x, "p": p}
+    return hertz_measure(fn[on], x - xc, si["g_len"][on], E, nu, R, P)
 
 
 def hertz(h, **kw):
@@ -84,8 +77,7 @@ def hertz(h, **kw):
 
     Returns
     -------
-    dict: :func:`hertz_measure` plus ``h, nodes, steps, wall_s`` (set-up + run) and
-    ``error`` = max(|a_ratio - 1|, |p_ratio - 1|).
+    dict: :func:`contact_measure` plus ``h, nodes, steps, wall_s`` (set-up + run).
     """
     import hybrid
 
@@ -98,8 +90,7 @@ def hertz(h, **kw):
     mat = case["materials"]["co"]
     R = case["bodies"][1]["disc"]["radius"]
     P = -case["loads"][2]["force"][1]
-    res = hertz_measure(scene, mat["E"], mat["nu"], R, P)
+    res = contact_measure(scene, mat["E"], mat["nu"], R, P)
     res.update({"h": h, "nodes": scene.model.component("meshfree").n_nodes, "steps": scene.state.step,
                 "wall_s": time.perf_counter() - t0})
-    res["error"] = max(abs(res["a_ratio"] - 1), abs(res["p_ratio"] - 1))
     return res

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.fem.verify import flamant, flamant_stress
+from hybrid.verify.fem import flamant, flamant_stress
 
 
 def test_fem_flamant_field_is_the_textbook_one():

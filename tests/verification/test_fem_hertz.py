@@ -8,7 +8,7 @@ the fine ones are slow.
 import pytest
 
 pytest.importorskip("hybrid.scene")
-from hybrid.fem.verify import hertz  # noqa: E402
+from hybrid.verify.fem import hertz  # noqa: E402
 
 
 def _check(r):

@@ -2,13 +2,13 @@
 
 The pressure is read from the interface's per-group normal forces over their tributary
 lengths (the block's boundary points are the node side); the half-width from the second
-moment of the contact forces (see `hybrid.meshfree.verify.hertz_measure`).
+moment of the contact forces (see `hybrid.verify.meshfree.contact_measure`).
 """
 
 import numpy as np
 import pytest
 
-from hybrid.meshfree.verify import hertz
+from hybrid.verify.meshfree import hertz
 
 
 def _check(r):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.study.impacts import flat_impact, oblique_impact
+from hybrid.verify.impacts import flat_impact, oblique_impact
 
 
 def _flat_impact(**kw):
