@@ -18,7 +18,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from hybrid.fem import FemComponent  # noqa: E402
-from hybrid.fem.solve import step  # noqa: E402
+from tests.fem.fem_cases import step  # noqa: E402
 
 MAT = {"co": {"model": "linear-elastic", "E": 2110.0, "nu": 0.3, "density": 8900.0}}
 

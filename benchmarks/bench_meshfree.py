@@ -9,12 +9,16 @@ per node-step by the internal-force kernel and the slope of log(step time) vs lo
 """
 
 import argparse
+import os
+import sys
 import time
 
 import numba
 import numpy as np
 
-from hybrid.meshfree.quick import grains
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from tests.meshfree.meshfree_cases import grains  # noqa: E402
 
 VARIANTS = {
     "1 gp/tri, float64 (default)": {"gauss_points": 1},

@@ -6,9 +6,9 @@ reference, and the wall time of one simulated period of explicit stepping (dt = 
 critical).
 
 Hertz 2D: a rigid 2000-sided cylinder (R = 10 um) pressed on a 16 x 8 um block to a Hertz
-half-width of 1 um, run to rest through the scene (`hybrid.meshfree.verify.hertz`); error =
+half-width of 1 um, run to rest through the scene (`hybrid.verify.meshfree.hertz`); error =
 max(|a / a_H - 1|, |p_max / p_0 - 1|), work = wall time of set-up and run.  The FEM block's
-Hertz results (P1, P2, Q1) join the same table and plot when `hybrid.fem.verify.hertz`
+Hertz results (P1, P2, Q1) join the same table and plot when `hybrid.verify.fem.hertz`
 exists (its own case: 20 x 10 um block graded from the top, P = 100 N/m).
 
 Writes a CSV and a log-log work-precision PNG (one panel per case).
@@ -20,20 +20,22 @@ Writes a CSV and a log-log work-precision PNG (one panel per case).
 import argparse
 import csv
 import os
+import sys
 import time
 
 import numpy as np
 import scipy.linalg as sl
 
-from hybrid.meshfree.quick import grains, verlet
-from hybrid.meshfree.stability import linear_stiffness
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from hybrid.meshfree.stability import linear_stiffness  # noqa: E402
+from tests.meshfree.meshfree_cases import grains, verlet  # noqa: E402
 
 SIDE = 10.0
 
 
 def reference():
     import importlib.util
-    import sys
 
     here = os.path.join(os.path.dirname(__file__), "..", "tests", "verification", "test_meshfree_vibration.py")
     spec = importlib.util.spec_from_file_location("vib", here)
@@ -67,7 +69,7 @@ def case(h, gp):
 
 def hertz_rows(spacings, fem_spacings):
     """Hertz rows: meshfree at each spacing, FEM P1 / Q1 / P2 if hybrid.fem exposes the case."""
-    from hybrid.meshfree.verify import hertz
+    from hybrid.verify.meshfree import hertz
 
     rows = []
     for h in spacings:
@@ -78,9 +80,9 @@ def hertz_rows(spacings, fem_spacings):
         print(f"hertz meshfree h {h:6.3f} nodes {r['nodes']:6d} a/aH {r['a_ratio']:.4f} p/p0 {r['p_ratio']:.4f} "
               f"F/P {r['force_ratio']:.4f} error {r['error']:.2e} wall {r['wall_s']:.1f} s ({r['steps']} steps)", flush=True)
     try:
-        from hybrid.fem.verify import hertz as fem_hertz
+        from hybrid.verify.fem import hertz as fem_hertz
     except ImportError:
-        print("hybrid.fem.verify.hertz not available: no FEM rows")
+        print("hybrid.verify.fem.hertz not available: no FEM rows")
         return rows
     for el in ("P1", "Q1", "P2"):
         for h in fem_spacings:

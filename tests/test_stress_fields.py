@@ -175,7 +175,7 @@ def test_stress_fields_meshfree_projection_of_a_linear_field():
     0.04 h |grad s| (measured: 0.83, 0.65, 0.83 and 0.032, 0.030, 0.032 at h = 0.2, 0.1,
     0.05 µm): both first order in h."""
     from hybrid.meshfree.output import project_to_nodes
-    from hybrid.meshfree.quick import grains
+    from tests.meshfree.meshfree_cases import grains
 
     g = np.array([1.0, 0.5])  # MPa/µm
     for h in (0.2, 0.1, 0.05):

@@ -1,22 +1,13 @@
 """Dynamic relaxation: the explicit solver run to a static state.
 
-The component's own kick-drift-kick step with mass-proportional damping, stopped when the
-residual force on free DOFs falls below ``tol`` times the reference force.
+The component's own kick-drift-kick step (no interface) with mass-proportional damping,
+stopped when the residual force on free DOFs falls below ``tol`` times the reference force.
+Used by the Flamant verification (`hybrid/verify/fem.py`) and the FEM tests.
 """
 
 import numpy as np
 
-__all__ = ["relax", "step", "lowest_omega"]
-
-
-def step(comp, st, dt, t):
-    """One velocity-Verlet step of a standalone component (no interface); returns t + dt."""
-    comp.kick(st, 0.5 * dt)
-    comp.drift(st, dt, t)
-    t += dt
-    comp.compute_forces(st, t)
-    comp.kick(st, 0.5 * dt)
-    return t
+__all__ = ["relax", "lowest_omega"]
 
 
 def lowest_omega(comp):
@@ -83,7 +74,11 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         f_ref = f_ref if f_ref > 0 else 1.0
     try:
         for k in range(1, max_steps + 1):
-            t = step(comp, st, dt, t)
+            comp.kick(st, 0.5 * dt)
+            comp.drift(st, dt, t)
+            t += dt
+            comp.compute_forces(st, t)
+            comp.kick(st, 0.5 * dt)
             if k % check == 0:
                 # residual without damping force: static equilibrium
                 r = st["node_f"] + comp.node_mass[:, None] * comp.node_damping[:, None] * st["node_v"]

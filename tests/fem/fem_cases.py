@@ -37,13 +37,21 @@ def lowest_omega(comp):
     return float(np.sqrt(ev[ev > 1e-8 * ev[-1]][0]))
 
 
+def step(comp, st, dt, t):
+    """One velocity-Verlet step of a standalone component (no interface); returns t + dt."""
+    comp.kick(st, 0.5 * dt)
+    comp.drift(st, dt, t)
+    t += dt
+    comp.compute_forces(st, t)
+    comp.kick(st, 0.5 * dt)
+    return t
+
+
 def kernel_run(steps=5):
     """A few explicit steps of small P1, P2, Q1 and neo-Hookean bodies with damping, gravity,
     a fixed edge, a velocity ramp and a pressure: every FEM kernel of a step runs.  Returns
     the arrays to compare (positions, velocities, forces, reactions, ledger, energies,
     nodal stresses).  Run in-process and under NUMBA_DISABLE_JIT=1 by test_fem_kernels.py."""
-    from hybrid.fem.solve import step
-
     nh = dict(COBALT, model="neo-hookean", damping=0.05)
     out = {}
     for element in ("P1", "P2", "Q1"):

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from fem_cases import body, build, lame, load
+from fem_cases import body, build, lame, load, step
 from hybrid.errors import CaseError
 from hybrid.fem import relax
 
@@ -158,7 +158,6 @@ def test_fem_energy_ledger_balances_for_a_pushed_damped_block():
               [load(0, "left", "velocity_table", rows), load(1, "right", "pressure", 3.0)],
               material=mat)
     st = c.init_state()
-    from hybrid.fem.solve import step
 
     dt = 0.3 * 2 / np.sqrt(c.omega2_bulk())
     c.compute_forces(st, 0.0)

@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from fem_cases import body, build
-from hybrid.fem.solve import step
+from fem_cases import body, build, step
 
 
 def _amplification(c, factor, steps=400):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hybrid.errors import CaseError
-from hybrid.meshfree.quick import grains, verlet
+from tests.meshfree.meshfree_cases import grains, verlet
 
 SQUARE = {"kind": "rectangle", "bounds": [0.0, 0.0, 4.0, 4.0]}
 PENTAGON = {"kind": "polygon", "vertices": [[0.0, 0.0], [3.0, -0.5], [4.2, 1.9], [2.0, 3.7], [-0.8, 2.1]]}

@@ -4,7 +4,7 @@ import h5py
 import numpy as np
 import pytest
 
-from hybrid.meshfree.quick import grains
+from tests.meshfree.meshfree_cases import grains
 
 PENTAGON = {"kind": "polygon", "vertices": [[0.0, 0.0], [3.0, -0.5], [4.2, 1.9], [2.0, 3.7], [-0.8, 2.1]]}
 

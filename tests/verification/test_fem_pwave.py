@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "fem"))
-from fem_cases import body, build, load  # noqa: E402
-from hybrid.fem.solve import step  # noqa: E402
+from fem_cases import body, build, load, step  # noqa: E402
 
 LENGTH, HEIGHT, TAU = 60.0, 1.0, 0.02  # µm, µm, µs (pulse: 11 µm long)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hybrid.meshfree.geometry import _segment_distance, shape_polygon
-from hybrid.meshfree.quick import grains
+from tests.meshfree.meshfree_cases import grains
 
 SHAPES = [
     {"kind": "rectangle", "bounds": [0.0, 0.0, 4.0, 3.0]},

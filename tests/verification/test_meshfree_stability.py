@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from hybrid.meshfree.quick import grains, verlet
 from hybrid.meshfree.stability import linear_stiffness
+from tests.meshfree.meshfree_cases import grains, verlet
 
 PENTAGON = {"kind": "polygon", "vertices": [[0.0, 0.0], [3.0, -0.5], [4.2, 1.9], [2.0, 3.7], [-0.8, 2.1]]}
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
-from hybrid.meshfree.quick import grains, verlet
 from hybrid.meshfree.stability import linear_stiffness
+from tests.meshfree.meshfree_cases import grains, verlet
 
 E, NU, RHO, SIDE = 2110.0, 0.3, 8900.0, 10.0
 

@@ -1,9 +1,9 @@
-"""Convenience for scripts and tests: one-call grains and a standalone Verlet loop.
+"""Small builders shared by the meshfree tests (not a test module): one-call grains and a
+standalone Verlet loop of one component without an interface.
 
-The scene builder (`hybrid.scene`) does not use this module; it calls
-`MeshfreeComponent.build` with the case tables.
+Also used by benchmarks/bench_meshfree.py and benchmarks/meshfree_work_precision.py. A scene
+steps with `hybrid.integrate.step`; these only serve tests of the component alone.
 """
-
 
 from hybrid.meshfree.component import MeshfreeComponent
 
