@@ -54,7 +54,7 @@ def full_case():
              "velocity": [1.0, 0.0], "angular_velocity": 0.01},
             {"name": "grain", "group": "grains", "model": "meshfree", "material": "cobalt",
              "disc": {"center": [100, 10], "radius": 2.5}, "node_spacing": 0.2,
-             "options": {"support": 2.5, "nested": {"a": [1, 2]}}},
+             "options": {"support_nodes": 9, "coarsening": 2}},
             {"name": "base", "group": "base", "model": "fem", "material": "wc",
              "rectangle": [0, -10, 200, 0], "element": "Q1", "node_spacing": 1.0},
             {"name": "anvil", "group": "base", "model": "rigid", "material": "cobalt",
@@ -79,24 +79,12 @@ def full_case():
             {"between": ["base", "grains"], "law": "czm", "k0": 1e6, "p_lim": 800,
              "delta_res": 0.002, "p_res": 10, "bond_gap": 0.02},
         ],
-        "generators": [{"kind": "voronoi-matrix", "group": "grains", "region": [0, 0, 200, 20]}],
+        "generators": [{"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
+                        "y": [0.0, 8.0]}],
         "wear": {"group": "grains", "eject_distance": "half-size"},
         "output": {"fields": ["displacement", "velocity", "von_mises", "shear_stress",
                               "damage"], "contacts": True},
     }
-
-
-@pytest.fixture
-def no_generate():
-    """Load cases as if hybrid.generate were absent (generator tables passed through)."""
-    saved = sys.modules.get("hybrid.generate", None)
-    had = "hybrid.generate" in sys.modules
-    sys.modules["hybrid.generate"] = None
-    yield
-    if had:
-        sys.modules["hybrid.generate"] = saved
-    else:
-        del sys.modules["hybrid.generate"]
 
 
 # ---------------------------------------------------------------------------- valid cases
@@ -134,7 +122,7 @@ def test_case_dict_equals_file(tmp_path):
     assert from_dict == load_case(path)
 
 
-def test_case_full_normalised(no_generate):
+def test_case_full_normalised():
     case = load_case(full_case())
     assert case.run["gravity"] == (0.0, -9.81) and case.run["dt"] == 1e-4
     assert case.run["seed"] == 7 and case.run["periodic_x"] == 200.0
@@ -144,7 +132,8 @@ def test_case_full_normalised(no_generate):
     assert lid["velocity"] == (1.0, 0.0) and lid["angular_velocity"] == 0.01
     assert grain["shape"] == {"kind": "disc", "center": [100.0, 10.0], "radius": 2.5,
                               "sides": 64}
-    assert grain["options"] == {"support": 2.5, "nested": {"a": [1, 2]}}
+    assert grain["options"] == {"support_nodes": 9, "gauss_points": 1, "coarsening": 2.0,
+                                "integration_correction": True, "table_dtype": "float64"}
     assert base["element"] == "Q1" and base["shape"]["bounds"] == [0.0, -10.0, 200.0, 0.0]
     assert anvil["fixed"] is True and anvil["shape"]["sides"] == 12
     kinds = [(ld["index"], ld["body"], ld["edge"], ld["kind"]) for ld in case.loads]
@@ -164,14 +153,18 @@ def test_case_full_normalised(no_generate):
     assert fat["p_res"] == 0.0 and fat["p_f"] == 0.0 and fat["bond_gap"] == 0.01
     assert czm["dD_f"] == 0.0 and czm["p_res"] == 10.0 and czm["bond_gap"] == 0.02
     assert czm["after_break"] == {"mu": 0.3, "damping": 0.0}
-    assert case.generators == [{"kind": "voronoi-matrix", "group": "grains",
-                                "region": [0, 0, 200, 20]}]
+    from hybrid.generate import validate_generator
+
+    gen = validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
+                              "y": [0.0, 8.0]}, {"file": "<dict>", "table": "generators[0]"})
+    gen["options"] = dict(grain["options"], support_nodes=8, coarsening=1.0)
+    assert case.generators == [gen]
     assert case.wear == {"group": "grains", "eject_distance": "half-size"}
     assert case.output["contacts"] is True and len(case.output["fields"]) == 5
     assert case.groups() == ["base", "grains", "lid"]
 
 
-def test_case_text_round_trips(no_generate, tmp_path):
+def test_case_text_round_trips(tmp_path):
     case = load_case(full_case())
     assert load_case(tomllib.loads(case.text)) == case
     path = tmp_path / "full.toml"
@@ -179,13 +172,13 @@ def test_case_text_round_trips(no_generate, tmp_path):
     assert load_case(path) == case
 
 
-def test_case_dict_input_is_copied(no_generate):
+def test_case_dict_input_is_copied():
     raw = full_case()
     case = load_case(raw)
-    raw["bodies"][1]["options"]["support"] = 99.0
-    raw["generators"][0]["region"][0] = 5
-    assert case.bodies[1]["options"]["support"] == 2.5
-    assert case.generators[0]["region"][0] == 0
+    raw["bodies"][1]["options"]["support_nodes"] = 99
+    raw["generators"][0]["y"][0] = 5
+    assert case.bodies[1]["options"]["support_nodes"] == 9
+    assert case.generators[0]["y"][0] == 0
 
 
 def test_case_generator_validator_called(monkeypatch):
@@ -193,13 +186,14 @@ def test_case_generator_validator_called(monkeypatch):
 
     def validate_generator(table, where):
         calls.append((dict(table), where))
-        return {**table, "count": 3}
+        return {**table, "count": 3, "model": "rigid", "node_spacing": 0.5, "options": {}}
 
     fake = types.ModuleType("hybrid.generate")
     fake.validate_generator = validate_generator
     monkeypatch.setitem(sys.modules, "hybrid.generate", fake)
     case = load_case(full_case())
-    assert calls == [({"kind": "voronoi-matrix", "group": "grains", "region": [0, 0, 200, 20]},
+    assert calls == [({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
+                       "y": [0.0, 8.0]},
                       {"file": "<dict>", "table": "generators[0]"})]
     assert case.generators[0]["count"] == 3
 
@@ -425,7 +419,7 @@ BAD = [
 
 @pytest.mark.parametrize("mutate, table, key, value, words", [b[1:] for b in BAD],
                          ids=[b[0] for b in BAD])
-def test_case_bad_input_names_place(no_generate, mutate, table, key, value, words):
+def test_case_bad_input_names_place(mutate, table, key, value, words):
     raw = full_case()
     mutate(raw)
     with pytest.raises(CaseError) as info:
@@ -545,3 +539,71 @@ def test_case_polygon_refused(vertices, words):
 def test_case_case_passes_through():
     case = load_case(MINIMAL_DICT)
     assert load_case(case) is case
+
+
+@pytest.mark.parametrize("options, key", [
+    ({"support": 2.5}, "support"),
+    ({"support_nodes": 2}, "support_nodes"),
+    ({"gauss_points": 2}, "gauss_points"),
+    ({"coarsening": 0.5}, "coarsening"),
+    ({"integration_correction": "yes"}, "integration_correction"),
+    ({"table_dtype": "float16"}, "table_dtype"),
+])
+def test_case_meshfree_options_checked_on_load(options, key):
+    raw = full_case()
+    raw["bodies"][1]["options"] = options
+    with pytest.raises(CaseError) as info:
+        load_case(raw)
+    assert info.value.table == "bodies[1].options" and info.value.key == key
+
+
+@pytest.mark.parametrize("options, key", [
+    ({"grade_edge": "middle"}, "grade_edge"),
+    ({"grade_ratio": 3.0}, "grade_ratio"),
+    ({"grade_ratio": [1.2]}, "grade_ratio"),
+    ({"max_spacing": 0.5}, "max_spacing"),
+    ({"parallel": 1}, "parallel"),
+    ({"paralel": True}, "paralel"),
+])
+def test_case_fem_options_checked_on_load(options, key):
+    raw = full_case()
+    raw["bodies"][2]["options"] = options
+    with pytest.raises(CaseError) as info:
+        load_case(raw)
+    assert info.value.table == "bodies[2].options" and info.value.key == key
+
+
+def test_case_fem_options_normalised():
+    raw = full_case()
+    raw["bodies"][2]["options"] = {"grade_edge": "top"}
+    case = load_case(raw)
+    assert case.bodies[2]["options"] == {"grade_edge": "top", "grade_ratio": 1.2,
+                                         "max_spacing": None, "parallel": False}
+
+
+def test_case_body_named_like_a_generated_one_refused_on_load():
+    raw = full_case()
+    raw["bodies"][0]["name"] = "grains_00012"
+    with pytest.raises(CaseError) as info:
+        load_case(raw)
+    assert info.value.table == "bodies[0]" and info.value.key == "name"
+    assert "generators[0]" in str(info.value)
+    raw["bodies"][0]["name"] = "grains_12"  # not a generated name: five digits at least
+    raw["loads"] = [ld for ld in raw["loads"] if ld["body"] != "lid"]
+    load_case(raw)
+
+
+def test_case_two_generators_of_one_group_refused_on_load():
+    raw = full_case()
+    raw["generators"].append(dict(raw["generators"][0]))
+    with pytest.raises(CaseError) as info:
+        load_case(raw)
+    assert info.value.table == "generators[1]" and info.value.key == "group"
+
+
+def test_case_fem_generator_refused_on_load():
+    raw = full_case()
+    raw["generators"][0]["model"] = "fem"
+    with pytest.raises(CaseError) as info:
+        load_case(raw)
+    assert info.value.table == "generators[0]" and info.value.key == "model"

@@ -3,7 +3,7 @@
 Two fuzzers, the cases they found (``REGRESSIONS``), and the command line:
 
 * ``test_case_fuzz_only_case_or_case_error``: ``load_case`` alone on a case of every table
-  (generators skipped: they have their own validator);
+  (generators and body options included: load_case checks them all);
 * ``test_case_fuzz_build_only_scene_or_case_error``: ``load_case`` then ``build_scene`` on a
   small case that builds in a fraction of a second and holds every model (rigid polygon,
   rectangle and disc; meshfree with every option; fem P1, P2, Q1 and a mesh file), both
@@ -79,7 +79,7 @@ model = "meshfree"
 material = "cobalt"
 disc = { center = [100.0, 10.0], radius = 2.5, sides = 16 }
 node_spacing = 0.2
-options = { support = 2.5 }
+options = { support_nodes = 9 }
 
 [[bodies]]
 name = "base"
@@ -131,7 +131,9 @@ after_break = { mu = 0.3 }
 [[generators]]
 kind = "fourier-debris"
 group = "grains"
-count = 4
+material = "rock"
+y = [30.0, 50.0]
+x = [0.0, 40.0]
 
 [wear]
 group = "grains"
@@ -216,21 +218,18 @@ def test_case_fuzz_only_case_or_case_error(data, n_mutations):
     case = copy.deepcopy(VALID)
     for _ in range(n_mutations):
         _mutate(data, case)
-    # generator tables pass through unvalidated (hybrid.generate tests its own validator)
-    with mock.patch.dict(sys.modules, {"hybrid.generate": None}):
-        try:
-            loaded = load_case(case)
-        except CaseError:
-            return
-        assert isinstance(loaded, Case)
-        again = load_case(tomllib.loads(loaded.text))
+    try:
+        loaded = load_case(case)
+    except CaseError:
+        return
+    assert isinstance(loaded, Case)
+    again = load_case(tomllib.loads(loaded.text))
     if not _has_nan(case):
         assert again == loaded
 
 
 def test_case_fuzz_valid_case_loads():
-    with mock.patch.dict(sys.modules, {"hybrid.generate": None}):
-        assert isinstance(load_case(copy.deepcopy(VALID)), Case)
+    assert isinstance(load_case(copy.deepcopy(VALID)), Case)
 
 
 # --------------------------------------------------------------------------------------
@@ -673,10 +672,10 @@ DELETE = object()
 REGRESSIONS = [
     # fem options of the wrong type: TypeError in float(), OverflowError, a float taken for
     # a flag (silently)
-    ([(("bodies", 4, "options", "max_spacing"), [])], ["[bodies[4]]", "options.max_spacing"]),
-    ([(("bodies", 4, "options", "grade_ratio"), {"a": 1})], ["[bodies[4]]", "options.grade_ratio"]),
-    ([(("bodies", 4, "options", "grade_ratio"), 10**400)], ["[bodies[4]]", "options.grade_ratio"]),
-    ([(("bodies", 4, "options", "parallel"), -2.2e-16)], ["[bodies[4]]", "options.parallel"]),
+    ([(("bodies", 4, "options", "max_spacing"), [])], ["[bodies[4].options]", "max_spacing"]),
+    ([(("bodies", 4, "options", "grade_ratio"), {"a": 1})], ["[bodies[4].options]", "grade_ratio"]),
+    ([(("bodies", 4, "options", "grade_ratio"), 10**400)], ["[bodies[4].options]", "grade_ratio"]),
+    ([(("bodies", 4, "options", "parallel"), -2.2e-16)], ["[bodies[4].options]", "parallel"]),
     # a file no meshio reader takes: SystemExit(1) from meshio, its messages on stdout/stderr
     ([(("bodies", 7, "mesh"), "garbage.msh")], ["[bodies[7]]", "mesh", "cannot be read"]),
     # nodes beyond any memory: ValueError (numpy sizes) in the fem mesher and rigid sampler,

@@ -19,6 +19,7 @@ from hybrid.case.check import (LARGE, LENGTH_MAX, MISSING, Where, as_real, check
                                check_keys, check_polygon, get_bool, get_choice, get_int,
                                get_name, get_real, get_vec2, node_estimate, x_extent)
 from hybrid.case.loads import validate_loads
+from hybrid.case.options import body_options
 from hybrid.case.text import dumps, plain
 from hybrid.errors import CaseError
 
@@ -181,10 +182,10 @@ def _body(w, t, materials, base_dir):
         for key in ("angular_velocity", "fixed"):
             if key in t:
                 w.fail(f'{key} is for model "rigid" only', key, t[key])
-    options = t.get("options", {})
-    if not isinstance(options, dict):
-        w.fail("must be a table", "options", options)
+    if "options" in t and not isinstance(t["options"], dict):
+        w.fail("must be a table", "options", t["options"])
     spacing = get_real(w, t, "node_spacing", gt=0, le=LENGTH_MAX)
+    options = body_options(w.sub("options"), model, t.get("options", {}), spacing)
     n = node_estimate(shape, model, element, spacing)
     if n is not None and not n <= NODES_MAX:
         count = f"about {n:.3g}" if math.isfinite(n) else "an unbounded number of"
@@ -196,7 +197,7 @@ def _body(w, t, materials, base_dir):
         "velocity": get_vec2(w, t, "velocity", (0.0, 0.0)),
         "angular_velocity": get_real(w, t, "angular_velocity", 0.0),
         "fixed": get_bool(w, t, "fixed", False),
-        "options": copy.deepcopy(options),
+        "options": options,
     }
 
 
@@ -259,28 +260,26 @@ def _generator(w, t, materials):
     check_keys(w, t, list(t) if isinstance(t, dict) else (), required=("kind", "group"))
     kind = get_choice(w, t, "kind", GENERATOR_KINDS)
     group = get_name(w, t, "group", "group name")
-    table = copy.deepcopy(t)
+    from hybrid.generate import validate_generator
+
     try:
-        from hybrid.generate import validate_generator
-    except ImportError:
-        validate_generator = None
-    if validate_generator is not None:
-        try:
-            table = validate_generator(table, {"file": w.file, "table": w.table})
-        except CaseError as err:
-            raise err.with_file(w.file)
-        if not isinstance(table, dict):
-            w.fail("the generator's validator returned no table")
-        table = dict(table)
-    if "material" in table:  # as for [[bodies]]: known, and deformable for a deformable model
-        material = table["material"]
-        if not isinstance(material, str) or material not in materials:
-            known = ", ".join(materials) or "none defined"
-            w.fail(f"unknown material (materials: {known})", "material", material)
-        model = table.get("model")
-        if model in ("meshfree", "fem") and materials[material]["model"] == "rigid":
-            w.fail(f'a "{model}" generator needs a deformable material, not a rigid one',
-                   "material", material)
+        table = dict(validate_generator(copy.deepcopy(t), {"file": w.file, "table": w.table}))
+    except CaseError as err:
+        raise err.with_file(w.file)
+    # what the generated bodies take from the table: checked here, as for [[bodies]], so
+    # that hybrid.generate.expand makes valid bodies by construction
+    model, material = table["model"], table["material"]
+    if model == "fem":
+        w.fail('generated grains are polygons: a generator makes "rigid" or "meshfree" '
+               'bodies (an "fem" body takes a rectangle or a mesh)', "model", t.get("model"))
+    if not isinstance(material, str) or material not in materials:
+        known = ", ".join(materials) or "none defined"
+        w.fail(f"unknown material (materials: {known})", "material", material)
+    if model != "rigid" and materials[material]["model"] == "rigid":
+        w.fail(f'a "{model}" generator needs a deformable material, not a rigid one',
+               "material", material)
+    table["options"] = body_options(w.sub("options"), model, table["options"],
+                                    table["node_spacing"])
     table["kind"], table["group"] = kind, group
     return table
 
@@ -316,6 +315,26 @@ def _output(w, t):
     return {"fields": list(fields), "contacts": get_bool(w, t, "contacts", False)}
 
 
+def _check_generated_names(top, bodies, generators):
+    """Refuse names that a generator's bodies could take (``<group>_<number>``, five digits or
+    more, see :func:`hybrid.generate.expand`): two generators of one group, or a body named
+    like a generated one. Decided here, before any sample is generated."""
+    first = {}
+    for i, g in enumerate(generators):
+        if g["group"] in first:
+            top.sub(f"generators[{i}]").fail(
+                f"generators[{first[g['group']]}] already makes the bodies of this group (their "
+                "names are <group>_<number>): give each generator its own group", "group",
+                g["group"])
+        first[g["group"]] = i
+    for i, b in enumerate(bodies):
+        head, _, number = b["name"].rpartition("_")
+        if head in first and len(number) >= 5 and number.isdigit() and number.isascii():
+            top.sub(f"bodies[{i}]").fail(
+                f"a name of the bodies generators[{first[head]}] makes (<group>_<number>): "
+                "choose another name", "name", b["name"])
+
+
 def _array_of_tables(w, raw, name):
     value = raw.get(name, [])
     if not isinstance(value, (list, tuple)):
@@ -346,6 +365,7 @@ def _validate(raw, file, base_dir):
                 raw["bodies"][i]["node_spacing"])
     generators = [_generator(top.sub(f"generators[{i}]"), t, materials)
                   for i, t in enumerate(_array_of_tables(top, raw, "generators"))]
+    _check_generated_names(top, bodies, generators)
     if not bodies and not generators:
         top.fail("the case declares no [[bodies]] and no [[generators]]: nothing to simulate")
     groups = {b["group"] for b in bodies} | {g["group"] for g in generators}
