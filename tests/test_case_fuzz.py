@@ -29,7 +29,6 @@ import os
 import subprocess
 import sys
 import tomllib
-from unittest import mock
 
 import numpy as np
 import pytest

@@ -15,9 +15,24 @@ import tomllib
 
 import numpy as np
 
-from hybrid.case.check import (LARGE, LENGTH_MAX, MISSING, Where, as_real, check_extent,
-                               check_keys, check_polygon, get_bool, get_choice, get_int,
-                               get_name, get_real, get_vec2, node_estimate, x_extent)
+from hybrid.case.check import (
+    LARGE,
+    LENGTH_MAX,
+    MISSING,
+    Where,
+    as_real,
+    check_extent,
+    check_keys,
+    check_polygon,
+    get_bool,
+    get_choice,
+    get_int,
+    get_name,
+    get_real,
+    get_vec2,
+    node_estimate,
+    x_extent,
+)
 from hybrid.case.loads import validate_loads
 from hybrid.case.options import body_options
 from hybrid.case.text import dumps, plain

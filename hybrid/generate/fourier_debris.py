@@ -18,8 +18,8 @@ from scipy.optimize import linprog
 
 from hybrid.generate import sizes as _sizes
 from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
-from hybrid.geometry import polygon_area, polygon_centroid
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
+from hybrid.geometry import polygon_area, polygon_centroid
 
 __all__ = ["validate", "spectrum", "unit_contour", "generate", "expand", "DEFAULT_SIZE"]
 

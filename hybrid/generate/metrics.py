@@ -8,15 +8,9 @@ import numpy as np
 from matplotlib.path import Path
 from scipy.spatial import cKDTree
 
-from hybrid.geometry import polygon_area
-
+from hybrid.geometry import cross2, polygon_area
 
 __all__ = ["equivalent_diameters", "boundary_within", "bonded_fraction", "overlapping_pairs", "fourier_descriptors"]
-
-
-def _cross(a, b):
-    """z-component of the cross product of 2-vectors (last axis), broadcasting."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def equivalent_diameters(polygons):
@@ -138,10 +132,10 @@ def _overlap(p, q, tol):
     b0, b1 = q, np.roll(q, -1, axis=0)
     da, db = (a1 - a0)[:, None, :], (b1 - b0)[None, :, :]
     w = b0[None, :, :] - a0[:, None, :]
-    den = _cross(da, db)
+    den = cross2(da, db)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(w, db) / den
-        u = _cross(w, da) / den
+        t = cross2(w, db) / den
+        u = cross2(w, da) / den
     eps = 1e-9
     if np.any((np.abs(den) > 0) & (t > eps) & (t < 1 - eps) & (u > eps) & (u < 1 - eps)):
         return True
@@ -164,10 +158,10 @@ def fourier_descriptors(polygon, n_max, m=512):
     th = 2 * np.pi * np.arange(m) / m
     u = np.column_stack([np.cos(th), np.sin(th)])[:, None, :]  # (m, 1, 2)
     a, e = (p - c)[None, :, :], (np.roll(p, -1, axis=0) - p)[None, :, :]
-    den = _cross(u, e)
+    den = cross2(u, e)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross(a, e) / den
-        s = _cross(a, u) / den
+        t = cross2(a, e) / den
+        s = cross2(a, u) / den
     t = np.where((s >= 0) & (s <= 1) & (t > 0), t, 0.0)
     r = t.max(axis=1)
     cn = np.fft.rfft(r) / m

@@ -9,6 +9,7 @@ quantiles at ``(k + 1/2) / N`` and their histogram matches the target to samplin
 import math
 
 import numpy as np
+from scipy.optimize import brentq
 from scipy.special import ndtr, ndtri
 
 __all__ = ["normalize_size", "quantile", "cdf", "mean_size", "stratified_sizes"]
@@ -140,19 +141,15 @@ def normalize_size(spec, where, default_cv):
 
 
 def _bimodal_weight_for_median(mus, sig, med):
+    """Weight of the first mode that puts the mixture's median at ``med``, or None."""
     def f(w):
         return w * ndtr((math.log(med) - mus[0]) / sig[0]) + (1 - w) * ndtr((math.log(med) - mus[1]) / sig[1]) - 0.5
 
-    lo, hi = 0.0, 1.0
-    if f(lo) * f(hi) > 0:
+    if f(0.0) * f(1.0) > 0:
         return None
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        if f(lo) * f(mid) <= 0:
-            hi = mid
-        else:
-            lo = mid
-    return 0.5 * (lo + hi)
+    if f(0.0) == 0.0 or f(1.0) == 0.0:
+        return 0.0 if f(0.0) == 0.0 else 1.0
+    return brentq(f, 0.0, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps)
 
 
 def cdf(spec, d):

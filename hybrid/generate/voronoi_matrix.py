@@ -17,8 +17,8 @@ import numpy as np
 from hybrid.generate import sizes as _sizes
 from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
 from hybrid.generate.clean import clean_cells
-from hybrid.geometry import polygon_area
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
+from hybrid.geometry import polygon_area
 
 __all__ = ["validate", "generate", "expand", "DEFAULT_CV", "DEFAULT_SIZE"]
 
