@@ -42,8 +42,7 @@ def bench(n, options, steps):
     t0 = time.perf_counter()
     options = dict(options)
     par = options.pop("_parallel", False)
-    comp = grains(hexagons(n), 0.25, options=options)
-    comp.set_parallel(par)
+    comp = grains(hexagons(n), 0.25, options=options, threads=2 if par else 1)
     setup = time.perf_counter() - t0
     st = comp.init_state()
     st["node_v"][:] = 1e-3 * np.random.default_rng(0).standard_normal(st["node_v"].shape)
@@ -52,11 +51,11 @@ def bench(n, options, steps):
     comp.compute_forces(st, t)
     def one():
         nonlocal t
-        comp.kick(st, 0.5 * dt)
+        comp.kick(st, 0.5 * dt, t + 0.5 * dt)
         comp.drift(st, dt, t)
         t += dt
         comp.compute_forces(st, t)
-        comp.kick(st, 0.5 * dt)
+        comp.kick(st, 0.5 * dt, t)
     one()  # compile / warm
     best = np.inf
     for _ in range(3):

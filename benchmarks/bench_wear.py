@@ -46,13 +46,11 @@ def measure(case, stage, steps):
     setup = time.perf_counter() - t0
     scene.step(5)  # touch every array once
     prof = Profile()
-    scene.model.extras["profile"] = prof
     counts0 = scene.state.timestep["counts"].copy()
     t_sim0 = scene.state.t
     t1 = time.perf_counter()
-    scene.step(steps)
+    scene.step(steps, profile=prof)
     wall = time.perf_counter() - t1
-    scene.model.extras.pop("profile")
     per_step = wall / steps
     dt = (scene.state.t - t_sim0) / steps
     counts = scene.state.timestep["counts"] - counts0

@@ -27,7 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 import hybrid  # noqa: E402
-from hybrid.interface.laws.czm import HIST_BROKEN  # noqa: E402
+from hybrid.laws.czm import HIST_BROKEN  # noqa: E402
 from hybrid.io.checkpoint import load_checkpoint, save_checkpoint  # noqa: E402
 from hybrid.wear import WearProbe  # noqa: E402
 
@@ -62,16 +62,16 @@ def run_variant(ckpt, name, duration):
     elif name == "grain damping 50/us":
         mf = m.component("meshfree")
         mf.body_damp[:] = 50.0
-        mf.node_damp[:] = 50.0
+        mf.node_damping[:] = 50.0
     elif name == "dt/2":
         h = 0.5 * st.dt
     t_end = st.t + duration
-    prev = np.abs(si["bond_pn"]), np.abs(si["bond_pt_"])
+    prev = np.abs(si["bond_pn"]), np.abs(si["bond_ptan"])
     rise = np.zeros(len(prev[0]))
     peak = np.maximum(*prev)
     while st.t < t_end:
         scene.step(1, h)
-        now = np.abs(si["bond_pn"]), np.abs(si["bond_pt_"])
+        now = np.abs(si["bond_pn"]), np.abs(si["bond_ptan"])
         rise += np.maximum(now[0] - prev[0], 0) + np.maximum(now[1] - prev[1], 0)
         peak = np.maximum(peak, np.maximum(*now))
         prev = now

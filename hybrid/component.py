@@ -4,25 +4,37 @@ See docs/architecture.md for the table of members.  A component holds *all* bodi
 model kind in flat arrays; the scene holds one component per kind that its case declares.
 """
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 __all__ = ["Component", "edge_nodes", "eval_table", "table_arrays"]
 
 
-class Component:
-    """Base class of body components (rigid, fem, meshfree, springs).
+class Component(ABC):
+    """Base class of body components (rigid, fem, meshfree, and the test stand-in springs).
 
-    Subclasses set the static boundary arrays in their constructor and implement the step
-    methods with numba kernels.  The base class only documents the protocol and provides
-    neutral defaults.
+    Everything a component is (its static arrays, where it sits in the scene, whether it
+    runs threaded kernels) is set in its construction and never written again; everything
+    a step changes lives in the dict of arrays `init_state` returns.  The abstract methods
+    are required; every other member has a declared default here, so callers never probe
+    with ``hasattr``.  docs/architecture.md has the table of members.
     """
 
+    #: model kind: "rigid", "fem", "meshfree", "springs"
     kind = "abstract"
+    #: whether its boundary points move with deformable DOFs (its node groups are written
+    #: under ``/nodes/<group>`` of the result file by `node_output`)
+    deformable = False
     #: (n_bodies,) int64 global body indices
     body_index = np.zeros(0, np.int64)
+    #: (n_bodies,) str: the case name of each of its bodies, in its body order
+    body_names = ()
+    #: (n_bodies,) str: the group of each of its bodies
+    body_groups = ()
     #: (n_boundary,) int64 global body index of each boundary point
     boundary_body = np.zeros(0, np.int64)
-    #: (n_seg, 2) int64 local boundary-point indices, material on the left of a -> b
+    #: (n_boundary, 2) int64 local boundary-point indices, material on the left of a -> b
     boundary_segments = np.zeros((0, 2), np.int64)
     #: (n_boundary,) float inverse mass a force on the point accelerates (0: immovable)
     boundary_inv_mass = np.zeros(0)
@@ -31,6 +43,28 @@ class Component:
     #: (n_boundary,) float or None: consistent tributary length of a point divided by the
     #: half-sum of its two segments (None: 1 everywhere; P2 edges: 2/3 corner, 4/3 mid-side)
     boundary_weight = None
+    #: where its boundary points start in the scene's global boundary arrays (given to
+    #: its construction by the scene: the points of the components before it)
+    point_offset = 0
+    #: the ``[[loads]]`` entries on its bodies, each a dict with the case ``index``; row k of
+    #: `load_reactions` is ``loads[k]``
+    loads = ()
+
+    @classmethod
+    def build(cls, run, materials, bodies, loads, base_dir=".", *, threads=1, point_offset=0):
+        """Build from normalised case entries (the kinds the scene registers).
+
+        Parameters
+        ----------
+        run : dict, the case's ``[run]``
+        materials : dict name -> material dict
+        bodies : list of (global body index, body dict)
+        loads : list of (load index, load dict) acting on these bodies
+        base_dir : str, the folder relative paths of the case resolve from
+        threads : int, numba threads the scene runs with (> 1: threaded kernels)
+        point_offset : int, see `point_offset`
+        """
+        raise NotImplementedError(f"{cls.__name__} is not built from case tables")
 
     @property
     def n_boundary(self):
@@ -40,36 +74,58 @@ class Component:
     def n_bodies(self):
         return len(self.body_index)
 
+    @property
+    def body_mass(self):
+        """(n_bodies,) float: the mass of each body a rigid boundary point belongs to (the
+        interface splits it along the boundary); 0 for deformable bodies, whose points carry
+        their own `boundary_inv_mass`."""
+        return np.zeros(self.n_bodies)
+
     # --- state and step -------------------------------------------------------------
+    @abstractmethod
     def init_state(self):
         """Return a dict of arrays: everything a step of this component changes."""
-        raise NotImplementedError
 
+    @abstractmethod
     def kick(self, st, h, t):
-        """Velocity update ``v += h M^-1 f`` (imposed DOFs take their load's velocity at t)."""
-        raise NotImplementedError
+        """Velocity update ``v += h M^-1 f`` over a half step ending at time ``t`` (µs).
 
+        Imposed DOFs (the velocity loads, frozen bodies) take their imposed velocity and
+        the force this needs is the load's reaction.
+        """
+
+    @abstractmethod
     def drift(self, st, h, t):
-        """Position update ``x += h v``."""
-        raise NotImplementedError
+        """Position update ``x += h v`` over ``[t, t + h]`` (µs)."""
 
+    @abstractmethod
     def compute_forces(self, st, t):
         """Zero the force accumulators and add internal, body and load forces at time t."""
-        raise NotImplementedError
 
+    @abstractmethod
     def boundary_kinematics(self, st, x_out, v_out):
         """Write boundary-point positions and velocities into ``(n_boundary, 2)`` arrays."""
-        raise NotImplementedError
 
+    @abstractmethod
     def add_boundary_forces(self, st, f):
         """Add forces ``f (n_boundary, 2)`` (N/m) on boundary points to this component's DOFs."""
-        raise NotImplementedError
+
+    def deactivate(self, st, global_bodies):
+        """Freeze bodies (global indices; others are ignored): zero velocity, imposed from
+        now on.  Returns the kinetic energy they carry away (µJ/m).
+
+        Default: the kind cannot freeze its bodies (FEM); they keep moving, and leave only
+        the contact detection (the interface's `deactivate_bodies`).
+        """
+        return 0.0
 
     # --- time step ------------------------------------------------------------------
     def omega2_bulk(self):
-        """Largest squared angular frequency (1/µs^2) of the free component."""
+        """Largest squared angular frequency (1/µs^2) of the free component (0: no
+        internal springs, as for rigid bodies)."""
         return 0.0
 
+    @abstractmethod
     def omega2_contact(self, st, rec):
         """Largest squared angular frequency added by the contact springs in ``rec``.
 
@@ -77,20 +133,36 @@ class Component:
         ``hybrid.interface.Interface.contact_records``); each component reads the rows
         where one of its points is involved.
         """
-        return 0.0
 
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs) of its materials."""
         return 0.0
 
     # --- output ---------------------------------------------------------------------
+    @abstractmethod
     def energies(self, st):
         """Kinetic and elastic energy, µJ/m."""
-        return 0.0, 0.0
 
-    def load_reactions(self, st):
-        """(n_loads, 2) float, N/m: the force each of its loads exerts on its body."""
-        return np.zeros((0, 2))
+    def load_reactions(self, st, t):
+        """(n_loads, 2) float, N/m: the force each of its loads exerts on its body at time
+        ``t`` (µs, the state's time)."""
+        return np.zeros((len(self.loads), 2))
+
+    def node_reference(self):
+        """{group: (N, 2) float} reference node positions (µm) of its deformable groups."""
+        return {}
+
+    def node_output(self, st, fields):
+        """{group: {field: array}} of the requested node fields of its deformable groups."""
+        return {}
+
+    def node_damage(self, point_damage):
+        """{group: (N,) float} node damage from the damage of its boundary points."""
+        return {}
+
+    def node_cells(self):
+        """{group: {"cells", "cell_type", "body", "body_names"}} of its deformable groups."""
+        return {}
 
 
 def table_arrays(rows):

@@ -22,7 +22,7 @@ __all__ = ["initialise", "step", "critical_dt", "energies", "Profile", "LIMIT_TE
 class Profile:
     """Wall time per component and phase of the step (``hybrid run --profile``).
 
-    ``model.extras["profile"] = Profile()`` switches it on; ``report()`` returns the rows.
+    Passed to `step` (``profile=``) it is filled; ``report()`` returns the rows.
     """
 
     def __init__(self):
@@ -60,7 +60,7 @@ def _estimate(model, state):
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
-        bulk, cont = c.omega2_bulk(), c.omega2_contact(cs, rec)
+        bulk, cont = model.omega2_bulk[ci], c.omega2_contact(cs, rec)
         if bulk + cont > best[0]:
             best = (bulk + cont, ci, cont)
         w2 = max(w2, bulk + cont)
@@ -170,9 +170,8 @@ def _choose_dt(model, state):
     state.dt_min = min(state.dt_min, state.dt_critical)
 
 
-def _forces(model, state, dt):
+def _forces(model, state, dt, prof=None):
     t = state.t
-    prof = model.extras.get("profile")
     for c, cs in zip(model.components, state.comp):
         _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
     iface = model.interface
@@ -182,7 +181,7 @@ def _forces(model, state, dt):
         if _timed(prof, "interface: rebuild check", iface.needs_rebuild, state.iface):
             _timed(prof, "interface: rebuild", iface.rebuild, state.iface)
             rebuilt = True
-        _timed(prof, "interface: laws", iface.compute, state.iface, dt)
+        _timed(prof, "interface: laws", iface.contact_forces, state.iface, dt)
         _timed(prof, "interface: scatter", iface.scatter_forces, state.iface, state.comp)
         return rebuilt
     return False
@@ -196,17 +195,20 @@ def initialise(model, state):
     state.ledger["energy0"] = energies(model, state)["total"]
 
 
-def step(model, state, dt=None):
-    """Advance one step of ``dt`` (µs; default the scene's current step)."""
+def step(model, state, dt=None, profile=None):
+    """Advance one step of ``dt`` (µs; default the scene's current step).
+
+    ``profile``: a `Profile` that adds the wall time of every phase (None: not timed).
+    """
     h = state.dt if dt is None else dt
     comps = model.components
-    prof = model.extras.get("profile")
+    prof = profile
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t + 0.5 * h)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: drift", c.drift, cs, h, state.t)
     state.t += h
-    rebuilt = _forces(model, state, h)
+    rebuilt = _forces(model, state, h, prof)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t)
     state.step += 1

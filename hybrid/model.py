@@ -1,39 +1,44 @@
 """The frozen part of a scene: components, interface, bookkeeping of names and loads."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 __all__ = ["Model"]
 
 
-@dataclass
+@dataclass(frozen=True)
 class Model:
-    """What a step reads and never changes.
+    """What a step reads and never changes (built by ``hybrid.scene.build_scene``).
 
     Attributes
     ----------
     case : hybrid.case.Case
-    components : list of Component, one per body model present in the case
+    components : tuple of Component, one per body model present in the case
     interface : hybrid.interface.Interface
-    body_names : list of str, global body order
-    body_component : list of int, component of each body
-    group_names : list of str
-    load_slots : list of (component index, row), per case load, where its reaction is read
+    bodies : tuple of dict, the case's bodies with the generated ones, global body order
+    body_names : tuple of str, global body order
+    body_component : tuple of int, component of each body
+    group_names : tuple of str
+    load_slots : tuple of (component index, row), per case load, where its reaction is read
+    omega2_bulk : tuple of float, 1/µs^2: each component's ``omega2_bulk()`` at set-up
+    threads : int, numba's thread count for this scene (``[run] threads``, capped)
     dt_mode : "auto" or "fixed"
     dt_fixed : float, µs (fixed mode)
     dt_safety : float
     """
 
     case: object
-    components: list
+    components: tuple
     interface: object
-    body_names: list
-    body_component: list
-    group_names: list
-    load_slots: list
+    bodies: tuple
+    body_names: tuple
+    body_component: tuple
+    group_names: tuple
+    load_slots: tuple
+    omega2_bulk: tuple
+    threads: int = 1
     dt_mode: str = "auto"
     dt_fixed: float = 0.0
     dt_safety: float = 0.5
-    extras: dict = field(default_factory=dict)
 
     def component(self, kind):
         """The component of one model kind, or None when the scene has none."""

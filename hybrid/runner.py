@@ -38,8 +38,7 @@ def load_reactions(model, state):
         if ci not in per_comp:
             comp = model.components[ci]
             cs = state.comp[ci]
-            per_comp[ci] = (comp.load_reactions_at(cs, state.t) if hasattr(comp, "load_reactions_at")
-                            else comp.load_reactions(cs))
+            per_comp[ci] = comp.load_reactions(cs, state.t)
         out[k] = per_comp[ci][row]
     return out
 
@@ -162,10 +161,11 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
         if os.path.exists(ckpt or ""):
             os.remove(ckpt)  # a new run: a stale checkpoint must not be resumed into it
     setup_warnings(model, state)
+    prof = None
     if profile:
         from .integrate import Profile
 
-        model.extras["profile"] = Profile()
+        prof = Profile()
     duration = float(run_table["duration"])
     frame_times = _frame_times(run_table)
     ck_every = run_table.get("checkpoint_interval")
@@ -247,7 +247,7 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
                 target = frame_times[k_frame]
                 while state.t < target - 1e-12 * max(1.0, target):
                     h = min(state.dt, target - state.t)
-                    step(model, state, h)
+                    step(model, state, h, prof)
                     if wear is not None:
                         wear.after_step(model, state)
                     check_step(model, state)
@@ -320,5 +320,5 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
     if err is not None:
         raise err
     res = RunResult(scene, out, stats)
-    res.profile = model.extras["profile"].report() if profile else None
+    res.profile = prof.report() if prof is not None else None
     return res

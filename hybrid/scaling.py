@@ -113,7 +113,7 @@ def find_workpiece(model):
     if rigid is None:
         return None
     for k, ld in enumerate(model.case.loads):
-        if ld["body"] not in rigid.names:
+        if ld["body"] not in rigid.body_names:
             continue
         if ld["kind"] == "velocity" and ld["value"][0] not in (None, 0.0):
             return ld["body"], k
@@ -127,7 +127,7 @@ def find_debris(model, workpiece):
     """The debris group (module docstring), or None."""
     case = model.case
     matrix = case.wear["group"]
-    wp_group = model.extras["bodies"][model.body_names.index(workpiece)]["group"]
+    wp_group = model.bodies[model.body_names.index(workpiece)]["group"]
     given = case.wear.get("debris")
     if given is not None:
         return given
@@ -156,7 +156,7 @@ class ScalingProbe:
             return None
         debris = find_debris(model, wp[0])
         rigid = model.component("rigid")
-        bodies = model.extras["bodies"]
+        bodies = model.bodies
         members = [gi for gi, b in enumerate(bodies) if b["group"] == debris]
         lut = {int(g): k for k, g in enumerate(rigid.body_index)}
         if not members or any(g not in lut for g in members):

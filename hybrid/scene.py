@@ -27,9 +27,11 @@ COMPONENTS = {
 class Scene:
     """A model and its state, with the step loop helpers of ``hybrid.integrate``."""
 
-    def __init__(self, model, state):
+    def __init__(self, model, state, runner=None):
         self.model = model
         self.state = state
+        #: the runner's position when restored from a checkpoint (``hybrid.io.checkpoint``)
+        self.runner = runner or {}
 
     def critical_dt(self):
         """Current critical-step estimate (µs) from every component and contact law."""
@@ -37,12 +39,13 @@ class Scene:
 
         return critical_dt(self.model, self.state)
 
-    def step(self, n=1, dt=None):
-        """Advance ``n`` steps (of ``dt`` µs, or the scene's own step)."""
+    def step(self, n=1, dt=None, profile=None):
+        """Advance ``n`` steps (of ``dt`` µs, or the scene's own step); ``profile``: a
+        ``hybrid.integrate.Profile`` to time them."""
         from .integrate import step
 
         for _ in range(n):
-            step(self.model, self.state, dt)
+            step(self.model, self.state, dt, profile)
 
 
 def _all_bodies(case):
@@ -62,7 +65,9 @@ def build_scene(case, extra_components=()):
     Parameters
     ----------
     case : hybrid.case.Case
-    extra_components : sequence of Component, already built (tests plug stand-ins here)
+    extra_components : sequence of callables ``make(first_body, point_offset, threads)``
+        returning a built Component whose bodies are numbered from ``first_body`` and whose
+        boundary points start at ``point_offset`` (tests plug stand-ins here)
 
     Returns
     -------
@@ -84,8 +89,10 @@ def build_scene(case, extra_components=()):
     for li, ld in enumerate(case.loads):
         loads_by_model.setdefault(name_model[ld["body"]], []).append((li, ld))
 
+    threads = _use_threads(case.run.get("threads", 1))
     components = []
     body_component = [0] * len(bodies)
+    n_points = 0
     for model_name in ("rigid", "fem", "meshfree"):
         if model_name not in by_model:
             continue
@@ -93,43 +100,44 @@ def build_scene(case, extra_components=()):
         Comp = getattr(importlib.import_module(mod), cls)
         try:
             comp = Comp.build(case.run, case.materials, by_model[model_name],
-                              loads_by_model.get(model_name, []), case.base_dir)
+                              loads_by_model.get(model_name, []), case.base_dir,
+                              threads=threads, point_offset=n_points)
         except CaseError as e:
             raise e.with_file(case.path) from None
         for gi, _ in by_model[model_name]:
             body_component[gi] = len(components)
         components.append(comp)
+        n_points += comp.n_boundary
     n_bodies = len(bodies)
-    for comp in extra_components:
-        comp.body_index = comp.body_index + n_bodies
-        comp.boundary_body = comp.boundary_body + n_bodies
+    body_group = [gid[b["group"]] for b in bodies]
+    for make in extra_components:
+        comp = make(n_bodies, n_points, threads)
         n_bodies += comp.n_bodies
-        names.extend(getattr(comp, "names", [f"extra_{k}" for k in range(comp.n_bodies)]))
+        n_points += comp.n_boundary
+        names.extend(comp.body_names)
+        body_group.extend(gid.get(g, 0) for g in comp.body_groups)
         body_component.extend([len(components)] * comp.n_bodies)
         components.append(comp)
-    body_group = np.zeros(n_bodies, np.int64)
-    for gi, b in enumerate(bodies):
-        body_group[gi] = gid[b["group"]]
-    for comp in extra_components:
-        body_group[comp.body_index] = gid.get(getattr(comp, "group", ""), 0)
+    body_group = np.asarray(body_group, np.int64)
 
-    threads = _use_threads(case.run.get("threads", 1), components)
-    iface = Interface(components, body_group, group_names, case.contacts, case.run.get("periodic_x"),
-                      threads=threads)
+    comp_states = [c.init_state() for c in components]
+    iface = Interface(components, comp_states, body_group, group_names, case.contacts,
+                      case.run.get("periodic_x"), threads=threads)
     load_slots = [None] * len(case.loads)
     for ci, comp in enumerate(components):
-        for row, ld in enumerate(getattr(comp, "loads", [])):
+        for row, ld in enumerate(comp.loads):
             load_slots[ld["index"]] = (ci, row)
 
     dt = case.run.get("dt", "auto")
-    model = Model(case=case, components=components, interface=iface, body_names=names,
-                  body_component=body_component, group_names=group_names, load_slots=load_slots,
+    model = Model(case=case, components=tuple(components), interface=iface, bodies=tuple(bodies),
+                  body_names=tuple(names), body_component=tuple(body_component),
+                  group_names=tuple(group_names), load_slots=tuple(load_slots),
+                  omega2_bulk=tuple(c.omega2_bulk() for c in components), threads=threads,
                   dt_mode="auto" if dt == "auto" else "fixed",
                   dt_fixed=0.0 if dt == "auto" else float(dt),
                   dt_safety=float(case.run.get("dt_safety", 0.5)))
-    model.extras["bodies"] = bodies
     state = State()
-    state.comp = [c.init_state() for c in components]
+    state.comp = comp_states
     state.iface = iface.init_state(state.comp)
     _check_overlap(model, state)
     from .integrate import initialise
@@ -138,17 +146,15 @@ def build_scene(case, extra_components=()):
     return Scene(model, state)
 
 
-def _use_threads(threads, components):
-    """``[run] threads``: numba's thread count (at most NUMBA_NUM_THREADS) and the threaded
-    meshfree force kernel (bodies in parallel: the serial kernel's bits whatever the count).
-    The count is numba's, for the whole process: the latest scene built sets it."""
+def _use_threads(threads):
+    """``[run] threads``: numba's thread count (at most NUMBA_NUM_THREADS), given to the
+    components' construction (above 1 the meshfree bodies-in-parallel kernels: the serial
+    kernel's bits whatever the count).  The count is numba's, for the whole process: the
+    latest scene built sets it."""
     import numba
 
     n = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(n)
-    for comp in components:
-        if comp.kind == "meshfree":
-            comp.set_parallel(n > 1)
     return n
 
 

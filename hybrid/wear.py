@@ -34,58 +34,12 @@ Definitions (docs/physics.md section 9; docs/case-format.md, ``[wear]``):
 
 import numpy as np
 
-from .roughness import moments
+from .geometry import min_image
+from .roughness import envelope, moments
 
-__all__ = ["WearProbe", "profile_from_segments", "check_levels", "CHECK_EVERY"]
+__all__ = ["WearProbe", "check_levels", "CHECK_EVERY"]
 
 CHECK_EVERY = 50  # steps between ejection checks
-
-
-def profile_from_segments(a, b, period, step, side="bottom"):
-    """Envelope of segments a->b, periodic in x, sampled every <= step.
-
-    Parameters
-    ----------
-    a, b : (s, 2) float, µm, end points (b already minimum-imaged relative to a)
-    period : float, µm
-    step : float, µm
-    side : {"bottom", "top"}
-        ``"bottom"``: ``z = -min y`` (lower envelope, outward for a body above its surface);
-        ``"top"``: ``z = max y`` (upper envelope).
-
-    Returns
-    -------
-    x, z : (m,) float, µm, samples at the bin centres (k + 1/2) period / m; z is NaN where
-        no segment covers x
-    """
-    m = int(np.ceil(period / step - 1e-12))
-    dx = period / m
-    # samples at bin centres: grain boundaries at round x (and their micro-gaps) fall between
-    x = (np.arange(m) + 0.5) * dx
-    lo = np.minimum(a[:, 0], b[:, 0])
-    hi = np.maximum(a[:, 0], b[:, 0])
-    k0 = np.ceil(lo / dx - 0.5 - 1e-12).astype(np.int64)
-    k1 = np.floor(hi / dx - 0.5 + 1e-12).astype(np.int64)
-    cnt = np.maximum(k1 - k0 + 1, 0)
-    cnt[hi - lo <= 0] = 0
-    edge = np.repeat(np.arange(len(a)), cnt)
-    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-    k = k0[edge] + (np.arange(cnt.sum()) - first)
-    xs = np.clip((k + 0.5) * dx, lo[edge], hi[edge])
-    t = (xs - a[edge, 0]) / (b[edge, 0] - a[edge, 0])
-    y = a[edge, 1] + t * (b[edge, 1] - a[edge, 1])
-    if side == "bottom":
-        env = np.full(m, np.inf)
-        np.minimum.at(env, np.mod(k, m), y)
-        z = -env
-    elif side == "top":
-        env = np.full(m, -np.inf)
-        np.maximum.at(env, np.mod(k, m), y)
-        z = env
-    else:
-        raise ValueError(f"side must be 'bottom' or 'top', not {side!r}")
-    z[~np.isfinite(z)] = np.nan
-    return x, z
 
 
 def _points(model, state):
@@ -131,7 +85,7 @@ class WearProbe:
         a = x[iface.seg[:, 0]]
         d = x[iface.seg[:, 1]] - a
         if self.period:
-            d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
+            d[:, 0] = min_image(d[:, 0], self.period)
         area = 0.5 * np.bincount(seg_body, weights=a[:, 0] * d[:, 1] - a[:, 1] * d[:, 0],
                                  minlength=len(bg))
         w = state.wear  # the probe's memory lives in the state (checkpoints carry it)
@@ -190,8 +144,8 @@ class WearProbe:
         x = _points(model, state)
         a = x[iface.seg[keep, 0]]
         d = x[iface.seg[keep, 1]] - a
-        d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
-        return profile_from_segments(a, a + d, self.period, self.step, side)[1]
+        d[:, 0] = min_image(d[:, 0], self.period)
+        return envelope(a, a + d, self.period, self.step, side, centred=True)[1]
 
     def surface(self, model, state, ignore_damaged=False):
         """Surface profile z(x) (µm, outward: toward the debris) at the sample points.
@@ -235,7 +189,7 @@ class WearProbe:
         self.broke_at[new] = c[new]
         d = c - self.broke_at
         if self.period:
-            d[:, 0] -= self.period * np.floor(d[:, 0] / self.period + 0.5)
+            d[:, 0] = min_image(d[:, 0], self.period)
         limit = self.radius if self.eject == "half-size" else self.eject
         go = free & (np.hypot(d[:, 0], d[:, 1]) >= limit)
         if np.any(go):
@@ -244,8 +198,6 @@ class WearProbe:
     def _eject(self, model, state, bodies):
         done = []
         for ci, comp in enumerate(model.components):
-            if not hasattr(comp, "deactivate"):
-                continue
             mine = bodies[np.isin(bodies, comp.body_index)]
             if len(mine):
                 state.ledger["removed"] += comp.deactivate(state.comp[ci], mine)

@@ -10,9 +10,14 @@ from hybrid.component import Component
 
 
 class SpringWheel(Component):
-    kind = "springs"
+    """One wheel; ``first_body`` and ``point_offset`` place it in a scene (see
+    ``hybrid.scene.build_scene``'s ``extra_components``), ``threads`` is not used."""
 
-    def __init__(self, center, radius, n, mass, k, velocity=(0.0, 0.0), group="wheel"):
+    kind = "springs"
+    deformable = True
+
+    def __init__(self, center, radius, n, mass, k, velocity=(0.0, 0.0), group="wheel", *,
+                 first_body=0, point_offset=0, threads=1):
         a = 2 * np.pi * np.arange(n) / n
         self.x0 = np.asarray(center) + radius * np.column_stack([np.cos(a), np.sin(a)])
         self.m = np.full(n, mass / n)
@@ -21,14 +26,15 @@ class SpringWheel(Component):
         spokes = np.column_stack([np.arange(n // 2), np.arange(n // 2) + n // 2])
         self.springs = np.vstack([rim, spokes])
         self.rest = np.linalg.norm(self.x0[self.springs[:, 1]] - self.x0[self.springs[:, 0]], axis=1)
-        self.body_index = np.zeros(1, np.int64)
-        self.boundary_body = np.zeros(n, np.int64)
+        self.body_index = np.full(1, first_body, np.int64)
+        self.boundary_body = np.full(n, first_body, np.int64)
+        self.point_offset = point_offset
         self.boundary_segments = rim.astype(np.int64)
         self.boundary_inv_mass = 1.0 / self.m
         self.boundary_rigid = np.zeros(n, bool)
         self.v0 = np.tile(np.asarray(velocity, float), (n, 1))
-        self.group = group
-        self.names = ["wheel"]
+        self.body_groups = [group]
+        self.body_names = ["wheel"]
 
     def init_state(self):
         n = len(self.m)

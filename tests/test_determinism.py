@@ -4,7 +4,7 @@ A case with every component kind (FEM base, two bonded meshfree grains whose bon
 rigid debris) runs through the command line in subprocesses with ``NUMBA_NUM_THREADS=1`` and
 ``=2``, with the threaded kernels switched on: the FEM body's ``options.parallel = true``
 (`fem_bsr_forces_parallel`) from the case, and the meshfree bodies-in-parallel kernel
-(`mls_internal_forces_parallel`), by `set_parallel` in the subprocess.  Every group, dataset
+(`mls_internal_forces_parallel`), by building it with 2 threads in the subprocess.  Every group, dataset
 and attribute must agree except the wall time.  The run-level setting ``[run] threads``
 (which switches the meshfree threaded kernel on) gives the same file at 1 and 2.
 
@@ -34,18 +34,19 @@ import hybrid.fem.component as fc
 import hybrid.meshfree.component as mc
 
 mf_parallel = sys.argv.pop(1) == "1"
-init_mf, init_fem = mc.MeshfreeComponent.init_state, fc.FemComponent.init_state
+build_mf, init_fem = mc.MeshfreeComponent.build.__func__, fc.FemComponent.init_state
 
-def mf_state(self):
-    self.set_parallel(mf_parallel)
-    print(f"meshfree parallel {self._parallel}", flush=True)
-    return init_mf(self)
+def mf_build(cls, *args, **kw):
+    kw["threads"] = 2 if mf_parallel else 1
+    comp = build_mf(cls, *args, **kw)
+    print(f"meshfree parallel {comp.parallel}", flush=True)
+    return comp
 
 def fem_state(self):
     print(f"fem parallel {self.parallel}", flush=True)
     return init_fem(self)
 
-mc.MeshfreeComponent.init_state, fc.FemComponent.init_state = mf_state, fem_state
+mc.MeshfreeComponent.build, fc.FemComponent.init_state = classmethod(mf_build), fem_state
 from hybrid.cli import main
 sys.exit(main())
 """
@@ -225,7 +226,7 @@ def test_run_threads_setting_gives_the_same_file(tmp_path):
         path = tmp_path / f"threads_{n}.toml"
         path.write_text(dumps(case))
         sc = hybrid.build_scene(str(path))
-        assert sc.model.component("meshfree")._parallel is (n == 2)
+        assert sc.model.component("meshfree").parallel is (n == 2)
         env = dict(os.environ, NUMBA_NUM_THREADS="2")
         env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
         out = tmp_path / f"threads_{n}.h5"

@@ -243,8 +243,8 @@ def test_guard_stops_a_run_on_a_non_finite_state(tmp_path, monkeypatch):
 
     real = integrate.step
 
-    def poisoned(model, state, dt=None):
-        real(model, state, dt)
+    def poisoned(model, state, dt=None, profile=None):
+        real(model, state, dt, profile)
         if state.t > 0.0025:
             state.comp[0]["node_v"][5, 0] = np.inf
 

@@ -263,7 +263,7 @@ def test_stress_fields_continuous_across_bonded_grains():
     sc = _scene(bodies, DAMPED, contacts, loads)
     comp, st = _component(sc, "meshfree")
     sc.step(4000)  # 0.11 µs: about twenty lowest-mode time constants
-    R = comp.load_reactions(st)[:, 0]
+    R = comp.load_reactions(st, sc.state.t)[:, 0]
     assert abs(R[0] + R[1]) < 1e-3 * abs(R[1])  # at rest: the two reactions balance
     P = R[1] / 1.0  # MPa: the traction on the 1 µm high ends
     assert P == pytest.approx(E / (1 - NU**2) * 0.01, rel=0.01)
@@ -293,7 +293,7 @@ def test_stress_fields_continuous_across_grains_sharing_an_edge():
     comp, st = _component(sc, "meshfree")
     bonded = sc.state.iface["bond_len"].sum()
     sc.step(4000)
-    P = comp.load_reactions(st)[1, 0]
+    P = comp.load_reactions(st, sc.state.t)[1, 0]
     left, _ = _column(comp, st, 2.0)
     err = np.abs(left - [P, 0.0, 0.0, NU * P]).max() / P
     assert bonded == pytest.approx(1.0, rel=1e-9) and err < 0.01, (bonded, err)
@@ -321,7 +321,7 @@ def test_stress_fields_continuous_from_grain_to_fem_block():
     mf, ms = _component(sc, "meshfree")
     fe, fs = _component(sc, "fem")
     sc.step(10000)  # 0.09 µs
-    assert mf.load_reactions(ms)[0, 0] == pytest.approx(-P, rel=1e-4)  # at rest
+    assert mf.load_reactions(ms, sc.state.t)[0, 0] == pytest.approx(-P, rel=1e-4)  # at rest
     s_uni = np.array([P, 0.0, 0.0, NU * P])
     for name, (s, y), face, corner in (("grain", _column(mf, ms, 2.0), 0.05, 0.12),
                                        ("block", _column(fe, fs, 2.005), 0.05, 0.12)):

@@ -67,7 +67,7 @@ def test_wear_meshfree_grain_ejected():
     cs = st.comp[res.scene.model.components.index(mf)]
     k = int(np.flatnonzero(mf.body_index == 2)[0])  # g1 is global body 2
     a, b = mf.body_node[k], mf.body_node[k + 1]
-    assert np.all(cs["node_v"][a:b] == 0.0) and not cs["free"][a:b].any()
+    assert np.all(cs["node_v"][a:b] == 0.0) and cs["imposed"][a:b].all()
     assert abs(energies(res.scene.model, st)["error"]) < 0.05
 
 
@@ -114,7 +114,7 @@ def _two_rows(model="rigid", outer=None, eject=0.1, duration=0.02):
 
 def _break_bonds_of(model, state, names):
     """Set D = 1 on every bond of the named bodies (the row is detached by construction)."""
-    from hybrid.interface.laws.czm import HIST_BROKEN, HIST_D
+    from hybrid.laws.czm import HIST_BROKEN, HIST_D
 
     iface, st = model.interface, state.iface
     bodies = [model.body_names.index(n) for n in names]

@@ -11,6 +11,7 @@ import os
 import numpy as np
 import scipy.sparse as sp
 
+from hybrid.component import Component
 from hybrid.errors import CaseError
 from hybrid.units import acceleration_to_internal, density_to_internal
 from hybrid.fem import output as _out
@@ -19,11 +20,6 @@ from hybrid.fem.loads import flatten_loads
 from hybrid.fem.meshing import rectangle_mesh, read_mesh
 from hybrid.kernels import fem_force as kf
 from hybrid.kernels import fem_step as ks
-
-try:  # the lead's protocol base class, when present
-    from hybrid.component import Component as _Base
-except ImportError:  # pragma: no cover
-    _Base = object
 
 __all__ = ["FemComponent", "OPTION_KEYS"]
 
@@ -130,23 +126,27 @@ def _node_distance(body, pts, cells, element):
     return float(h) / (2.0 if element == "P2" else 1.0)
 
 
-class FemComponent(_Base):
+class FemComponent(Component):
     """All FEM bodies of a scene (elements P1, P2, Q1; linear elastic or neo-Hookean)."""
 
     kind = "fem"
+    deformable = True
 
     @classmethod
-    def build(cls, case_run, materials, bodies, loads, base_dir="."):
-        """Build the component from normalized case tables (see docs/architecture.md)."""
-        return cls(case_run, materials, bodies, loads, base_dir)
+    def build(cls, case_run, materials, bodies, loads, base_dir=".", *, threads=1, point_offset=0):
+        """Build the component from normalized case tables (`Component.build`; the threaded
+        force kernel follows the bodies' ``options.parallel``, run on numba's threads)."""
+        return cls(case_run, materials, bodies, loads, base_dir, point_offset=point_offset)
 
-    def __init__(self, case_run, materials, bodies, loads, base_dir="."):
+    def __init__(self, case_run, materials, bodies, loads, base_dir=".", *, point_offset=0):
+        self.point_offset = int(point_offset)
         period = case_run.get("periodic_x")
         g = np.asarray(case_run.get("gravity", (0.0, 0.0)) or (0.0, 0.0), float)
         self.gravity = acceleration_to_internal(g).astype(float)
         self.period = float(period or 0.0)
         self.body_index = np.array([i for i, _ in bodies], np.int64)
-        self.body_name = [b["name"] for _, b in bodies]
+        self.body_names = [b["name"] for _, b in bodies]
+        self.body_groups = [b.get("group") for _, b in bodies]
         self.bodies = []
         Ks, Kl, X, mass, damp, facets, groups = [], [], [], [], [], [], {}
         off = 0
@@ -243,7 +243,6 @@ class FemComponent(_Base):
             if b["material"]["model"] == "neo-hookean":
                 nonlin[b["offset"]:b["offset"] + b["n_nodes"]] = True
         self._p_follow = np.ascontiguousarray(nonlin[self._loads["p_facets"][:, 0]])
-        self._omega2 = None
         pn = self._loads["p_facets"]
         self._p_nodes = np.unique(pn[pn >= 0]) if len(pn) else np.zeros(0, np.int64)
         self.refresh_damping()
@@ -305,14 +304,14 @@ class FemComponent(_Base):
                       st["node_v"])
         return st
 
-    def kick(self, st, h, t=None):
-        """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at t; reactions.
+    def kick(self, st, h, t):
+        """``v += h M^-1 f`` on free DOFs; imposed DOFs take their velocity at ``t`` (the end
+        of the half step); reactions.
 
         The ledger (``st["work"]``) adds force times the mean of the velocities before and
         after the kick, the exact kinetic-energy change of a velocity-Verlet kick: damping on
         every DOF, pressure on the loaded nodes, ``m dv - h f`` on imposed DOFs.
         """
-        t = st["t"][0] if t is None else t
         L = self._loads
         ks.fem_kick_loads(st["node_v"], st["node_f"], self.inv_mass_free, h, self._damp_m,
                           st["v_force"], self._has_damping, L["dof"], L["dof_table"],
@@ -360,11 +359,9 @@ class FemComponent(_Base):
     # ----------------------------------------------------------------- time step
     def omega2_bulk(self):
         """Largest eigenvalue (1/µs^2) of M^-1 K of the free bodies (initial tangent)."""
-        if self._omega2 is None:
-            self._omega2 = _largest_eig(self.K, np.repeat(self.node_mass, 2))
-        return self._omega2
+        return _largest_eig(self.K, np.repeat(self.node_mass, 2))
 
-    def omega2_contact(self, st, rec=None):
+    def omega2_contact(self, st, rec):
         """Largest squared angular frequency (1/µs^2) added by contact springs on FEM nodes.
 
         ``rec``: the interface's contact records (``count``, ``a_body``, ``b_body``,
@@ -372,14 +369,8 @@ class FemComponent(_Base):
         ``b_w`` inverse masses).  Each record adds ``f k (w)`` to the node(s) of this
         component it touches, ``f = 1 + sqrt(w_other / w_self)`` sharing the pair's stiffness
         between its sides (exact against a fixed body), segment ends weighted by ``1 - xi``
-        and ``xi``; springs on one node add up; the bound is the largest node sum.  Called
-        with an array ``(n_boundary,)`` or ``(n_boundary, 3)`` of stiffnesses instead, it
-        returns ``max k / m`` over the boundary nodes.
+        and ``xi``; springs on one node add up; the bound is the largest node sum.
         """
-        if rec is None:
-            k = np.asarray(st, float)
-            k = k[:, 0] if k.ndim == 2 else k
-            return float(np.max(k * self.boundary_inv_mass)) if len(k) else 0.0
         if not rec.get("count"):
             return 0.0
         k = rec["k_n"] + rec["k_t"]
@@ -435,8 +426,8 @@ class FemComponent(_Base):
             el += out[0]
         return kin, float(el)
 
-    def load_reactions(self, st):
-        """(n_loads, 2) N/m: force each load exerts on its body."""
+    def load_reactions(self, st, t):
+        """(n_loads, 2) N/m: force each load exerts on its body (at the state's time ``t``)."""
         return st["load_reaction"].copy()
 
     def gauss_stress(self, st):

@@ -29,7 +29,7 @@ def checkpoint_path(result_path):
 #: 3: meshfree states carry body_ejected, bonded interfaces their corner guards
 #: 4: the runner position (attribute "runner"), the wear probe's radius and sample_step,
 #:    what bounds the step (group "timestep")
-_SCHEMA = 4
+_SCHEMA = 5
 
 
 def save_checkpoint(path, scene):
@@ -163,5 +163,4 @@ def load_checkpoint(path, case=None):
     iface = scene.model.interface
     if iface.active:
         iface.body_clen = np.zeros(len(iface.body_group))
-    scene.runner = runner
-    return scene
+    return type(scene)(scene.model, state, runner)

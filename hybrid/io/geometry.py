@@ -26,7 +26,7 @@ def write_geometry(f, model):
     model : hybrid.model.Model
     """
     for comp in model.components:
-        if not hasattr(comp, "node_cells"):  # the same test as the writer's for node output
+        if not comp.deformable:  # the same test as the writer's for node output
             continue
         for group, c in comp.node_cells().items():
             g = f.require_group(f"nodes/{group}")
@@ -38,7 +38,7 @@ def write_geometry(f, model):
     if rig is None:
         return
     groups = model.interface.body_group
-    for k, name in enumerate(rig.names):
+    for k, name in enumerate(rig.body_names):
         g = f.require_group(f"bodies/{name}")
         ds = g.create_dataset("vertices", data=rig.vertices[k] - rig.q0[k, :2])
         ds.attrs["group"] = model.group_names[groups[rig.body_index[k]]]

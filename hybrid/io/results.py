@@ -71,7 +71,7 @@ class ResultWriter:
         self.rigid = model.component("rigid")
         self.rigid_ds = []
         if self.rigid is not None:
-            for name in self.rigid.names:
+            for name in self.rigid.body_names:
                 g = f.create_group(f"bodies/{name}")
                 ds = {}
                 for key, shape in RIGID_KEYS:
@@ -81,7 +81,7 @@ class ResultWriter:
         self.node_ds = {}
         fields = case.output.get("fields", [])
         for comp, cs in zip(model.components, state.comp):
-            if not hasattr(comp, "node_output"):
+            if not comp.deformable:
                 continue
             ref = comp.node_reference()
             out = comp.node_output(cs, fields)
@@ -132,7 +132,7 @@ class ResultWriter:
         """Dataset handles of an existing file (the layout ``__init__`` creates)."""
         self.rigid = self.model.component("rigid")
         self.rigid_ds = [{key: f[f"bodies/{name}/{key}"] for key, _ in RIGID_KEYS}
-                         for name in (self.rigid.names if self.rigid is not None else [])]
+                         for name in (self.rigid.body_names if self.rigid is not None else [])]
         self.node_ds = {}
         if "nodes" in f:
             for group, g in f["nodes"].items():
@@ -199,9 +199,9 @@ class ResultWriter:
         if self.node_ds:
             fields = self.model.case.output.get("fields", [])
             for comp, cs in zip(self.model.components, state.comp):
-                if hasattr(comp, "node_output"):
+                if comp.deformable:
                     out = comp.node_output(cs, fields)
-                    if "damage" in fields and hasattr(comp, "node_damage"):
+                    if "damage" in fields:
                         self._fill_damage(comp, state, out)
                     for group, arrs in out.items():
                         for key, a in arrs.items():

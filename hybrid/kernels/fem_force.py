@@ -34,7 +34,9 @@ def _bsr_row(i, indptr, indices, blocks, x, X):
 
 
 @njit(cache=True)
-def _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f):
+def _gravity_damping_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f):
+    """Start the force accumulator: ``f = m (g - c v) + f_ext`` (overwritten), keeping the
+    velocity the damping used in ``v_force`` (flat (2n,) arrays)."""
     gx = gravity[0]
     gy = gravity[1]
     if keep_v:
@@ -90,7 +92,7 @@ def fem_sym_forces(indptr, indices, blocks, x, X, v, mass, damping, gravity, f_e
         Output, overwritten.
     """
     n = len(mass)
-    _body_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f)
+    _gravity_damping_forces(n, v, mass, damping, gravity, f_ext, v_force, keep_v, f)
     for i in range(n):
         uix = x[2 * i] - X[2 * i]
         uiy = x[2 * i + 1] - X[2 * i + 1]

@@ -1,5 +1,9 @@
 """Per-step kernels of the meshfree component: internal forces, boundary gather/scatter, Verlet.
 
+Gather means field nodes -> boundary points (`mls_gather`: interpolation through phi),
+scatter boundary points -> field nodes (`mls_scatter`: forces through the same phi), as for
+every component.
+
 Stress measures (plane strain, total Lagrangian, F = 1 + sum_I u_I (x) grad phi_I):
 
 * model 0, compressible neo-Hookean: W = mu/2 (I1 - 3) - mu ln J + lam/2 (ln J)^2,
@@ -14,7 +18,7 @@ __all__ = [
     "mls_internal_forces",
     "mls_internal_forces_parallel",
     "mls_elastic_energy",
-    "mls_body_forces",
+    "mls_gravity_damping_forces",
     "mls_gather",
     "mls_gather_parallel",
     "mls_scatter",
@@ -62,7 +66,7 @@ def _stress(model, lam, mu, f00, f01, f10, f11):
 
 
 @njit(cache=True, inline="always")
-def _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f):
+def _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f):
     model = body_model[b]
     lam = body_lam[b]
     mu = body_mu[b]
@@ -127,7 +131,7 @@ def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body
     """
     n = 0
     for b in range(body_gp.shape[0] - 1):
-        n += _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
+        n += _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
     bad[0] = n
 
 
@@ -137,7 +141,7 @@ def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mo
     nb = body_gp.shape[0] - 1
     cnt = np.zeros(nb, dtype=np.int64)
     for b in prange(nb):
-        cnt[b] = _body_forces(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
+        cnt[b] = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
     bad[0] = cnt.sum()
 
 
@@ -163,7 +167,7 @@ def mls_elastic_energy(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_
 
 
 @njit(cache=True)
-def mls_body_forces(m, v, gx, gy, node_damp, f):
+def mls_gravity_damping_forces(m, v, gx, gy, node_damping, f):
     """f += m g - c m v (gravity and mass-proportional damping).
 
     Parameters
@@ -172,11 +176,11 @@ def mls_body_forces(m, v, gx, gy, node_damp, f):
         Node masses (1e-6 kg/m).
     v : (n, 2) float, m/s
     gx, gy : float, µm/µs^2
-    node_damp : (n,) float, 1/µs
+    node_damping : (n,) float, 1/µs
     f : (n, 2) float, N/m
     """
     for i in range(m.shape[0]):
-        c = node_damp[i]
+        c = node_damping[i]
         f[i, 0] += m[i] * (gx - c * v[i, 0])
         f[i, 1] += m[i] * (gy - c * v[i, 1])
 
@@ -229,34 +233,34 @@ def mls_scatter(ptr, nbr, phi, fb, f):
 
 
 @njit(cache=True)
-def mls_kick(inv_m, free, f, h, v):
-    """v += h f / m on free DOFs; free : (n, 2) bool, inv_m : (n,) float."""
+def mls_kick(inv_mass, imposed, f, h, v):
+    """v += h f / m on the DOFs not imposed; imposed : (n, 2) bool, inv_mass : (n,) float."""
     for i in range(v.shape[0]):
-        _kick_row(i, inv_m, free, f, h, v)
+        _kick_row(i, inv_mass, imposed, f, h, v)
 
 
 @njit(cache=True, inline="always")
-def _kick_row(i, inv_m, free, f, h, v):
-    s = h * inv_m[i]
-    if free[i, 0]:
+def _kick_row(i, inv_mass, imposed, f, h, v):
+    s = h * inv_mass[i]
+    if not imposed[i, 0]:
         v[i, 0] += s * f[i, 0]
-    if free[i, 1]:
+    if not imposed[i, 1]:
         v[i, 1] += s * f[i, 1]
 
 
 @njit(cache=True, inline="always")
-def _drift_row(i, free, h, v, u):
-    if free[i, 0]:
+def _drift_row(i, imposed, h, v, u):
+    if not imposed[i, 0]:
         u[i, 0] += h * v[i, 0]
-    if free[i, 1]:
+    if not imposed[i, 1]:
         u[i, 1] += h * v[i, 1]
 
 
 @njit(cache=True, parallel=True)
-def mls_drift_free_parallel(free, h, v, u):
+def mls_drift_free_parallel(imposed, h, v, u):
     """The free-DOF part of :func:`mls_drift`, threaded (element-wise)."""
     for i in prange(u.shape[0]):
-        _drift_row(i, free, h, v, u)
+        _drift_row(i, imposed, h, v, u)
 
 
 @njit(cache=True)
@@ -272,10 +276,10 @@ def mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h
 
 
 @njit(cache=True, parallel=True)
-def mls_kick_parallel(inv_m, free, f, h, v):
+def mls_kick_parallel(inv_mass, imposed, f, h, v):
     """Threaded :func:`mls_kick` (element-wise: the serial kernel's bits)."""
     for i in prange(v.shape[0]):
-        _kick_row(i, inv_m, free, f, h, v)
+        _kick_row(i, inv_mass, imposed, f, h, v)
 
 
 @njit(cache=True)
@@ -308,11 +312,13 @@ def _table_integral(tab_t, tab_v, a, b, t0, t1):
 
 
 @njit(cache=True)
-def mls_drift(free, imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, v, u):
+def mls_drift(imposed, imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, v, u):
     """u += h v on free DOFs; imposed DOFs follow their tables exactly over [t, t + h].
 
     Parameters
     ----------
+    imposed : (n, 2) bool
+        DOFs whose velocity is imposed (loads, frozen grains): not drifted by ``v``.
     imp_node, imp_comp, imp_table : (n_imp,) int64
         Imposed DOF (node, component) and its table.
     tab_ptr : (n_tab + 1,) int64
@@ -320,7 +326,7 @@ def mls_drift(free, imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, 
     tab_v : (n_rows,) float, m/s
     """
     for i in range(u.shape[0]):
-        _drift_row(i, free, h, v, u)
+        _drift_row(i, imposed, h, v, u)
     mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h, v, u)
 
 

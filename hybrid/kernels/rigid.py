@@ -1,4 +1,7 @@
-"""Kernels of rigid bodies: Newton-Euler update in 2D, boundary points, force gathering.
+"""Kernels of rigid bodies: Newton-Euler update in 2D, boundary points, forces on them.
+
+Gather means bodies -> boundary points (`rigid_boundary_kinematics`), scatter boundary
+points -> bodies (`rigid_scatter`), as for every component.
 
 DOF layout: ``q (n_bodies, 3)`` = (x, y, theta) in µm, µm, rad; ``u (n_bodies, 3)`` =
 (vx, vy, omega) in m/s, m/s, rad/µs; ``mass (n_bodies, 3)`` = (m, m, I) in internal mass
@@ -12,7 +15,7 @@ __all__ = [
     "rigid_kick",
     "rigid_drift",
     "rigid_boundary_kinematics",
-    "rigid_gather",
+    "rigid_scatter",
 ]
 
 
@@ -90,8 +93,8 @@ def rigid_boundary_kinematics(q, u, pt_body, pt_r0, x, v):
 
 
 @njit(cache=True)
-def rigid_gather(q, pt_body, pt_r0, f, f_if):
-    """Add boundary-point forces to body forces and torques (serial: deterministic).
+def rigid_scatter(q, pt_body, pt_r0, f, f_if):
+    """Scatter boundary-point forces to body forces and torques (serial: deterministic).
 
     Parameters
     ----------

@@ -1,15 +1,16 @@
 """`MeshfreeComponent`: all meshfree (MLS, total Lagrangian) grains of a scene, flat arrays."""
 
 import numpy as np
+from skfem.models.elasticity import lame_parameters
 
 from hybrid.component import Component
 from hybrid.errors import CaseError
 from hybrid.kernels.mls_force import (
-    mls_body_forces,
     mls_drift,
     mls_elastic_energy,
     mls_gather,
     mls_gather_parallel,
+    mls_gravity_damping_forces,
     mls_imposed_reactions,
     mls_internal_forces,
     mls_internal_forces_parallel,
@@ -30,11 +31,6 @@ __all__ = ["MeshfreeComponent"]
 _MODELS = {"neo-hookean": 0, "linear-elastic": 1}
 
 
-def _lame(E, nu):
-    """Plane-strain Lamé constants (MPa)."""
-    return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
-
-
 def _cache_key(shape, spacing, options, period):
     """Key of a grain's tables up to a translation (identical grains share set-up work)."""
     if period is not None:
@@ -52,17 +48,19 @@ class MeshfreeComponent(Component):
     Build with `MeshfreeComponent.build`. Model arrays (frozen after build) are attributes;
     everything a step changes lives in the dict returned by `init_state`:
     ``node_u`` (n, 2) µm displacement parameters, ``node_v`` (n, 2) m/s, ``node_f`` (n, 2)
-    N/m, ``time`` (1,) µs, ``load_reaction`` (n_loads, 2) N/m, ``body_ejected``
-    (n_bodies,) bool (set by `deactivate`).
+    N/m, ``time`` (1,) µs, ``load_reaction`` (n_loads, 2) N/m, ``imposed`` (n, 2) bool (the
+    DOFs whose velocity is imposed: loads, frozen grains), ``body_ejected`` (n_bodies,) bool
+    (set by `deactivate`).
 
     Node positions are ``node_X + node_u``; MLS does not interpolate, so the true position
     of a material point (boundary points included) is ``X + sum_j phi_j(X) u_j``.
     """
 
     kind = "meshfree"
+    deformable = True
 
     @classmethod
-    def build(cls, case_run, materials, bodies, loads, base_dir="."):
+    def build(cls, case_run, materials, bodies, loads, base_dir=".", *, threads=1, point_offset=0):
         """Build the component from normalised case tables.
 
         Parameters
@@ -77,8 +75,17 @@ class MeshfreeComponent(Component):
             (load index, load table) of the loads on these bodies.
         base_dir : str
             Unused (meshfree bodies read no files).
+        threads : int
+            Above 1 (and with more than one grain) the threaded kernels: internal forces by
+            body, gather, kick and drift by row, each with the serial kernel's bits (the
+            scatter stays serial).  1.83x on the paper's 959 grains with 2 idle cores, but
+            many times slower when the other core is busy (numba's pool then waits for it).
+        point_offset : int
+            Where its boundary points start in the scene's global arrays.
         """
         self = cls()
+        self.point_offset = int(point_offset)
+        self.parallel = int(threads) > 1 and len(bodies) > 1
         period = case_run.get("periodic_x")
         self.period = float(period) if period else None
         g = case_run.get("gravity") or (0.0, 0.0)
@@ -86,7 +93,7 @@ class MeshfreeComponent(Component):
         self.loads = [ld for _, ld in loads]
         self.body_index = np.array([i for i, _ in bodies], dtype=np.int64)
         self.body_names = [b["name"] for _, b in bodies]
-        self.body_group = [b.get("group") for _, b in bodies]
+        self.body_groups = [b.get("group") for _, b in bodies]
         nb = len(bodies)
         self.body_model = np.zeros(nb, dtype=np.int64)
         self.body_lam = np.zeros(nb)
@@ -105,7 +112,8 @@ class MeshfreeComponent(Component):
             if mat is None or mat.get("model") not in _MODELS:
                 raise CaseError("meshfree bodies need a neo-hookean or linear-elastic material", table=table, key="material", value=mat_name)
             self.body_model[k] = _MODELS[mat["model"]]
-            self.body_lam[k], self.body_mu[k] = _lame(float(mat["E"]), float(mat["nu"]))
+            # plane strain: the 3D Lamé constants (MPa)
+            self.body_lam[k], self.body_mu[k] = lame_parameters(float(mat["E"]), float(mat["nu"]))
             self.body_rho[k] = density_to_internal(float(mat["density"]))
             self.body_damp[k] = float(mat.get("damping", 0.0) or 0.0)
             h = float(body["node_spacing"])
@@ -139,14 +147,14 @@ class MeshfreeComponent(Component):
             vel.append(np.asarray(body.get("velocity", (0.0, 0.0)), dtype=np.float64))
         self._concatenate(parts, use32)
         self.body_velocity = np.array(vel).reshape(-1, 2)
-        self.node_m = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area
-        self.node_inv_m = 1.0 / self.node_m
-        self.node_damp = np.repeat(self.body_damp, np.diff(self.body_node))
-        sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_m[self.b_nbr], self._n_bnd)
+        self.node_mass = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area
+        self.node_inv_mass = 1.0 / self.node_mass
+        self.node_damping = np.repeat(self.body_damp, np.diff(self.body_node))
+        sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_mass[self.b_nbr], self._n_bnd)
         self.boundary_inv_mass = sq
         self.load = compile_loads(loads, body_info, self.node_X, self.body_node, self.b_x, self.body_bnd, self._seg_global, self._seg_body)
-        self.free = self.load["free"]
-        self._omega2 = None
+        #: (n, 2) bool: DOFs whose velocity a load imposes (the state's ``imposed`` starts so)
+        self.imposed = ~self.load["free"]
         self.boundary_rigid = np.zeros(self._n_bnd, dtype=bool)
         return self
 
@@ -194,10 +202,6 @@ class MeshfreeComponent(Component):
         self._seg_global = self.boundary_segments
         self._seg_body = self.boundary_body_local[self.boundary_segments[:, 0]]
         self._nnz = int(sum(nnz))
-        # bodies in parallel on request ([run] threads > 1, set_parallel): 1.83x on the
-        # paper's 959 grains with 2 idle cores, but many times slower when the other core is
-        # busy (numba's pool then waits for it)
-        self._parallel = False
         self._zero_b = np.zeros_like(self.b_x)  # the velocity gather's base (read only)
 
     # ----------------------------------------------------------------- state and stepping
@@ -215,6 +219,7 @@ class MeshfreeComponent(Component):
             "node_f": np.zeros((self.n_nodes, 2)),
             "time": np.zeros(1),
             "load_reaction": np.zeros((len(self.loads), 2)),
+            "imposed": self.imposed.copy(),  # grows when a grain is ejected (frozen)
             "body_ejected": np.zeros(len(self.body_index), dtype=bool),  # node output's `active`
             "work": np.zeros(2),  # external work of loads and gravity, dissipated by damping (µJ/m)
             "_bad": np.zeros(1, dtype=np.int64),
@@ -227,15 +232,13 @@ class MeshfreeComponent(Component):
         carry away (µJ/m).  Their elastic energy stays in the ledger's elastic term."""
         lut = {int(g): k for k, g in enumerate(self.body_index)}
         ks = [lut[int(g)] for g in global_bodies if int(g) in lut]
-        if "free" not in st:
-            st["free"] = self.free.copy()  # from now on the free mask is part of the state
         e = 0.0
         for k in ks:  # a handful of bodies, once each, at ejection
             a, b = self.body_node[k], self.body_node[k + 1]
             v = st["node_v"][a:b]
-            e += 0.5 * float(np.sum(self.node_m[a:b, None] * v * v))
+            e += 0.5 * float(np.sum(self.node_mass[a:b, None] * v * v))
             v[:] = 0.0
-            st["free"][a:b] = False
+            st["imposed"][a:b] = True
             st["body_ejected"][k] = True
         return e
 
@@ -243,7 +246,7 @@ class MeshfreeComponent(Component):
         """f += internal forces at displacement u (N/m); ``linear`` uses small strain for all."""
         model = np.ones_like(self.body_model) if linear else self.body_model
         bad = np.zeros(1, dtype=np.int64)
-        kern = mls_internal_forces_parallel if self._parallel else mls_internal_forces
+        kern = mls_internal_forces_parallel if self.parallel else mls_internal_forces
         kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, model, self.body_lam, self.body_mu, u, f, bad)
         return int(bad[0])
 
@@ -252,11 +255,11 @@ class MeshfreeComponent(Component):
         f = st["node_f"]
         f[:] = 0.0
         st["time"][0] = t
-        kern = mls_internal_forces_parallel if self._parallel else mls_internal_forces
+        kern = mls_internal_forces_parallel if self.parallel else mls_internal_forces
         kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], f, st["_bad"])
         # st["_bad"][0] > 0: inverted material (NaN stress); the runner's guard reads it
         if self.gravity.any() or self.body_damp.any():
-            mls_body_forces(self.node_m, st["node_v"], self.gravity[0], self.gravity[1], self.node_damp, f)
+            mls_gravity_damping_forces(self.node_mass, st["node_v"], self.gravity[0], self.gravity[1], self.node_damping, f)
         ld = self.load
         if len(ld["pres_p"]):
             xb, fb = st["_xb"], st["_fb"]
@@ -265,19 +268,19 @@ class MeshfreeComponent(Component):
             mls_pressure(ld["pres_seg"], ld["pres_p"], ld["pres_load"], xb, self.period or 0.0, fb, st["load_reaction"])
             mls_scatter(self.b_ptr, self.b_nbr, self.b_phi, fb, f)
 
-    def kick(self, st, h, t=None):
+    def kick(self, st, h, t):
         """v += h f / m on free DOFs; records the reactions of imposed DOFs from node_f.
 
         Imposed DOFs keep the velocity `drift` gave them (their table's value at the end of
-        the drift); ``t`` (µs, default the time of the last `compute_forces`) only dates the
-        imposed acceleration that enters the reaction.
+        the drift); the imposed acceleration that enters the reaction is dated by the time
+        of the last `compute_forces` (``st["time"]``), not by ``t``.
         """
         ld = self.load
         if len(ld["imp_node"]):
             tr = st["time"][0]
-            mls_imposed_reactions(self.node_m, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], tr, st["load_reaction"])
-        kick = mls_kick_parallel if self._parallel else mls_kick
-        kick(self.node_inv_m, st.get("free", self.free), st["node_f"], h, st["node_v"])
+            mls_imposed_reactions(self.node_mass, st["node_f"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["imp_load"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], tr, st["load_reaction"])
+        kick = mls_kick_parallel if self.parallel else mls_kick
+        kick(self.node_inv_mass, st["imposed"], st["node_f"], h, st["node_v"])
 
     def drift(self, st, h, t):
         """u += h v; imposed DOFs follow their velocity tables over [t, t + h] exactly.
@@ -289,10 +292,10 @@ class MeshfreeComponent(Component):
         ld = self.load
         u, v, w = st["node_u"], st["node_v"], st["work"]
         if self.body_damp.any():
-            w[1] += h * float(np.sum(self.node_damp * self.node_m * (v[:, 0] ** 2 + v[:, 1] ** 2)))
+            w[1] += h * float(np.sum(self.node_damping * self.node_mass * (v[:, 0] ** 2 + v[:, 1] ** 2)))
         grav = self.gravity.any()
         if grav:
-            s0 = self.node_m @ u
+            s0 = self.node_mass @ u
         imp = len(ld["imp_node"]) > 0
         if imp:
             i, c = ld["imp_node"], ld["imp_comp"]
@@ -304,18 +307,18 @@ class MeshfreeComponent(Component):
                 j = int(np.searchsorted(tt, st["time"][0], side="right")) - 1
                 if 0 <= j < len(tt) - 1:
                     acc[ld["imp_table"] == k] = (vv[j + 1] - vv[j]) / (tt[j + 1] - tt[j])
-            r_imp = self.node_m[i] * acc - st["node_f"][i, c]
+            r_imp = self.node_mass[i] * acc - st["node_f"][i, c]
         pres = len(ld["pres_p"]) > 0
         if pres:
             xb0 = np.empty((self._n_bnd, 2))
             mls_gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, u, xb0)
-        if self._parallel:
-            mls_drift_free_parallel(st.get("free", self.free), h, st["node_v"], st["node_u"])
+        if self.parallel:
+            mls_drift_free_parallel(st["imposed"], h, st["node_v"], st["node_u"])
             mls_drift_imposed(ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
         else:
-            mls_drift(st.get("free", self.free), ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
+            mls_drift(st["imposed"], ld["imp_node"], ld["imp_comp"], ld["imp_table"], ld["tab_ptr"], ld["tab_t"], ld["tab_v"], t, h, st["node_v"], st["node_u"])
         if grav:
-            w[0] += float(self.gravity @ (self.node_m @ u - s0))
+            w[0] += float(self.gravity @ (self.node_mass @ u - s0))
         if imp:
             w[0] += float(np.sum(r_imp * (u[i, c] - u_imp)))
         if pres:
@@ -326,7 +329,7 @@ class MeshfreeComponent(Component):
     # ----------------------------------------------------------------- boundary view
     def boundary_kinematics(self, st, x_out, v_out):
         """x_b = X_b + sum_j phi_j(X_b) u_j, v_b = sum_j phi_j(X_b) v_j into (n_boundary, 2) slices."""
-        gather = mls_gather_parallel if self._parallel else mls_gather
+        gather = mls_gather_parallel if self.parallel else mls_gather
         gather(self.b_ptr, self.b_nbr, self.b_phi, self.b_x, st["node_u"], x_out)
         gather(self.b_ptr, self.b_nbr, self.b_phi, self._zero_b, st["node_v"], v_out)
 
@@ -342,39 +345,33 @@ class MeshfreeComponent(Component):
 
     # ----------------------------------------------------------------- stability, energy
     def omega2_bulk(self):
-        """Largest eigenvalue of M^-1 K of the free grains at set-up, 1/µs^2 (cached)."""
-        if self._omega2 is None:
-            from hybrid.meshfree.stability import largest_eigenvalue
+        """Largest eigenvalue of M^-1 K of the free grains at set-up, 1/µs^2 (the scene keeps
+        it in ``Model.omega2_bulk``)."""
+        from hybrid.meshfree.stability import largest_eigenvalue
 
-            self._omega2 = largest_eigenvalue(self)
-        return self._omega2
+        return largest_eigenvalue(self)
 
-    def omega2_contact(self, *args):
-        """Bound on the largest eigenvalue of M^-1 K_c, K_c = sum_b k_b phi_b phi_b^T (1/µs^2).
-
-        Called as ``omega2_contact(k_point)`` with ``k_point`` (n_boundary,) or (n_boundary, k)
-        float, N/m/µm (first column used), or as ``omega2_contact(st, rec)`` with the
-        interface's contact records (`hybrid.interface.Interface.contact_records`), from
-        which the stiffness per boundary point is gathered.
-        """
+    def omega2_contact(self, st, rec):
+        """Bound on the largest eigenvalue of M^-1 K_c, K_c = sum_b k_b phi_b phi_b^T (1/µs^2),
+        the stiffness per boundary point taken from the interface's contact records
+        (`hybrid.interface.Interface.contact_records`; `hybrid.meshfree.stability`)."""
         from hybrid.meshfree.stability import contact_bound, point_stiffness
 
-        if len(args) == 2:
-            return contact_bound(self, point_stiffness(self, args[1]))
-        return contact_bound(self, args[0])
+        return contact_bound(self, point_stiffness(self, rec))
 
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs)."""
         return float(self.body_damp.max()) if len(self.body_damp) else 0.0
 
-    def load_reactions(self, st):
-        """(n_loads, 2) float, N/m: the force each of its loads exerts on its body."""
+    def load_reactions(self, st, t):
+        """(n_loads, 2) float, N/m: the force each of its loads exerts on its body (at the
+        state's time ``t``)."""
         return st["load_reaction"].copy()
 
     def energies(self, st):
         """(kinetic, elastic) energy of all grains, µJ/m."""
         v = st["node_v"]
-        kin = 0.5 * float(np.sum(self.node_m * (v[:, 0] ** 2 + v[:, 1] ** 2)))
+        kin = 0.5 * float(np.sum(self.node_mass * (v[:, 0] ** 2 + v[:, 1] ** 2)))
         e = np.zeros(len(self.body_index))
         mls_elastic_energy(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], e)
         return kin, float(e.sum())
@@ -434,8 +431,3 @@ class MeshfreeComponent(Component):
             return None
         k = int(np.searchsorted(self.body_gp, bad[0], side="right")) - 1
         return int(bad[0] - self.body_gp[k]), int(self.body_index[k])
-
-    def set_parallel(self, on=True):
-        """Use the threaded kernels (each gives the serial kernel's bits): internal forces by
-        body, gather, kick and drift by row (the scatter stays serial)."""
-        self._parallel = bool(on) and len(self.body_index) > 1

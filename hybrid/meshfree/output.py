@@ -26,7 +26,7 @@ def _group_nodes(comp):
     """{group: node indices} in body order (a body without a group is its own group)."""
     out = {}
     for k, name in enumerate(comp.body_names):
-        g = comp.body_group[k] or name
+        g = comp.body_groups[k] or name
         out.setdefault(g, []).append(np.arange(comp.body_node[k], comp.body_node[k + 1]))
     return {g: np.concatenate(v) for g, v in out.items()}
 

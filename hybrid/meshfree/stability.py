@@ -18,7 +18,7 @@ def largest_eigenvalue(comp, tol=1e-10):
     n = 2 * comp.n_nodes
     if n == 0:
         return 0.0
-    s = np.repeat(np.sqrt(comp.node_inv_m), 2)
+    s = np.repeat(np.sqrt(comp.node_inv_mass), 2)
 
     def mv(x):
         u = np.ascontiguousarray((s * np.ravel(x)).reshape(-1, 2))
@@ -49,7 +49,7 @@ def contact_bound(comp, k_point):
         k = k[:, 0]
     if comp.n_boundary == 0 or not k.any():
         return 0.0
-    s = np.sqrt(comp.node_inv_m)
+    s = np.sqrt(comp.node_inv_mass)
     a = np.abs(comp.b_phi) * s[comp.b_nbr]
     t = np.bincount(comp.b_owner, a, comp.n_boundary)
     row = np.bincount(comp.b_nbr, a * (k * t)[comp.b_owner], comp.n_nodes)
@@ -68,7 +68,7 @@ def point_stiffness(comp, rec):
     k = np.zeros(comp.n_boundary)
     if not rec.get("count", 0) or comp.n_boundary == 0:
         return k
-    off = getattr(comp, "point_offset", 0)
+    off = comp.point_offset
     kk = np.maximum(rec["k_n"], rec["k_t"])
     aw, bw = rec["a_w"], rec["b_w"]
     fa = 1.0 + np.sqrt(np.divide(bw, aw, out=np.zeros_like(aw), where=aw > 0))

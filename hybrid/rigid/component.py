@@ -4,7 +4,7 @@ import numpy as np
 
 from ..component import Component, eval_table, table_arrays
 from ..errors import CaseError
-from ..kernels.rigid import rigid_boundary_kinematics, rigid_drift, rigid_gather, rigid_kick
+from ..kernels.rigid import rigid_boundary_kinematics, rigid_drift, rigid_kick, rigid_scatter
 from ..units import acceleration_to_internal, density_to_internal
 from .geometry import polygon_mass_properties, sample_chain, sample_contour, shape_polygon
 
@@ -64,27 +64,23 @@ class RigidComponent(Component):
     Static arrays (model): ``mass (nb, 3)``, ``pt_body (np,)`` local body of each boundary point,
     ``pt_r0 (np, 2)`` point offsets from the centre of mass at angle 0, ``damping (nb,)``.
     State: ``q, u (nb, 3)``, forces ``f_if, f_ext, f_damp (nb, 3)``, ``reaction (nb, 3)``,
-    ``work (2,)``.
+    ``target (nb, 3)`` (the imposed velocities of the kick), ``imposed (nb, 3)`` bool (the
+    DOFs whose velocity is imposed: loads, periodic rotation, frozen bodies), ``work (2,)``.
     """
 
     kind = "rigid"
 
     @classmethod
-    def build(cls, run, materials, bodies, loads, base_dir=None):
-        """Build from normalised case entries.
-
-        Parameters
-        ----------
-        run : dict, the case's ``[run]``
-        materials : dict name -> material dict
-        bodies : list of (global_index, body dict)
-        loads : list of (load_index, load dict) acting on these bodies
-        """
+    def build(cls, run, materials, bodies, loads, base_dir=None, *, threads=1, point_offset=0):
+        """Build from normalised case entries (`Component.build`; the rigid kernels are
+        serial, ``threads`` is not used)."""
         self = cls()
+        self.point_offset = int(point_offset)
         period = run.get("periodic_x")
         nb = len(bodies)
         self.body_index = np.array([gi for gi, _ in bodies], np.int64)
-        self.names = [b["name"] for _, b in bodies]
+        self.body_names = [b["name"] for _, b in bodies]
+        self.body_groups = [b["group"] for _, b in bodies]
         self.mass = np.zeros((nb, 3))
         self.q0 = np.zeros((nb, 3))
         self.u0 = np.zeros((nb, 3))
@@ -143,8 +139,7 @@ class RigidComponent(Component):
         self.imposed[self.periodic, 2] = True
         self.u0[self.fixed] = 0.0
         self.u0[self.periodic, 2] = 0.0
-        local = {gi: k for k, gi in enumerate(self.body_index)}
-        name_to_local = {n: k for k, n in enumerate(self.names)}
+        name_to_local = {n: k for k, n in enumerate(self.body_names)}
         self.loads = []
         for li, ld in loads:
             k = name_to_local[ld["body"]]
@@ -174,7 +169,9 @@ class RigidComponent(Component):
                 self.imposed[k, 2] = True  # a kinematic support holds the rotation
                 self.u0[k, 2] = 0.0
             self.loads.append(entry)
-        self._local = local
+        # global body index -> local one (-1: not a rigid body), up to its largest body
+        self._local_of = np.full(int(self.body_index.max(initial=-1)) + 1, -1, np.int64)
+        self._local_of[self.body_index] = np.arange(nb)
         # largest rate c / m of the dampers (time-step bound through the damping ratio)
         self.damper_rate = 0.0
         for ld in self.loads:
@@ -214,6 +211,8 @@ class RigidComponent(Component):
         return tgt
 
     def kick(self, st, h, t):
+        """``u += h M^-1 f`` on free DOFs; imposed ones take their velocity at ``t`` (the
+        end of the half step) and the force this needs is their ``reaction``."""
         tgt = self._targets(st, t)
         rigid_kick(h, self.mass, st["imposed"], tgt, st["f_if"], st["f_ext"], st["f_damp"],
                    st["u"], st["reaction"], st["work"])
@@ -243,7 +242,7 @@ class RigidComponent(Component):
         rigid_boundary_kinematics(st["q"], st["u"], self.pt_body, self.pt_r0, x_out, v_out)
 
     def add_boundary_forces(self, st, f):
-        rigid_gather(st["q"], self.pt_body, self.pt_r0, f, st["f_if"])
+        rigid_scatter(st["q"], self.pt_body, self.pt_r0, f, st["f_if"])
 
     # ------------------------------------------------------------------------------
     def damping_rate(self):
@@ -284,14 +283,17 @@ class RigidComponent(Component):
         a = minv_sqrt[:, :, None] * kmat * minv_sqrt[:, None, :]
         return float(np.linalg.eigvalsh(a)[:, -1].max())
 
+    @property
+    def body_mass(self):
+        """(n_bodies,) float: the mass of each body (`Component.body_mass`)."""
+        return self.mass[:, 0]
+
     def _lookup(self, global_body):
-        lut = getattr(self, "_lut", None)
-        if lut is None or len(lut) <= int(global_body.max(initial=0)):
-            n = max(int(self.body_index.max(initial=0)), int(global_body.max(initial=0))) + 1
-            lut = np.full(n, -1, np.int64)
-            lut[self.body_index] = np.arange(self.n_bodies)
-            self._lut = lut
-        return lut[global_body]
+        """Local body index of each global one, -1 for the bodies of other components."""
+        lut = self._local_of
+        g = np.asarray(global_body, np.int64)
+        inside = g < len(lut)
+        return np.where(inside, lut[np.where(inside, g, 0)] if len(lut) else -1, -1)
 
     def energies(self, st):
         return float(0.5 * np.sum(self.mass * st["u"] ** 2)), 0.0
@@ -305,7 +307,8 @@ class RigidComponent(Component):
         st["imposed"][k] = True
         return e
 
-    def load_reactions(self, st):
+    def load_reactions(self, st, t):
+        """(n_loads, 2) N/m: the force each load exerts on its body at time ``t``."""
         out = np.zeros((len(self.loads), 2))
         for j, ld in enumerate(self.loads):
             k = ld["body"]
@@ -315,9 +318,9 @@ class RigidComponent(Component):
             elif ld["kind"] == "force":
                 out[j] = [0.0 if c is None else c for c in ld["value"]]
             elif ld["kind"] == "force_table":
-                pass  # filled by the caller with the time (see load_reactions_at)
-            elif ld["kind"] == "damper":
-                out[j] = _damper_force(self._damper_c(ld, 0.0), ld["dead_band"], st["u"][k, :2])
+                out[j] = np.nan_to_num(eval_table(ld["table"], t)[0])
+            elif ld["kind"] in ("damper", "damper_table"):
+                out[j] = _damper_force(self._damper_c(ld, t), ld["dead_band"], st["u"][k, :2])
         return out
 
     @staticmethod
@@ -326,15 +329,6 @@ class RigidComponent(Component):
         if ld["kind"] == "damper":
             return np.asarray(ld["value"], float)
         return eval_table(ld["table"], t)[0]
-
-    def load_reactions_at(self, st, t):
-        out = self.load_reactions(st)
-        for j, ld in enumerate(self.loads):
-            if ld["kind"] == "force_table":
-                out[j] = np.nan_to_num(eval_table(ld["table"], t)[0])
-            elif ld["kind"] == "damper_table":
-                out[j] = _damper_force(self._damper_c(ld, t), ld["dead_band"], st["u"][ld["body"], :2])
-        return out
 
 
 def _damper_force(c, band, v):

@@ -39,11 +39,11 @@ def lowest_omega(comp):
 
 def step(comp, st, dt, t):
     """One velocity-Verlet step of a standalone component (no interface); returns t + dt."""
-    comp.kick(st, 0.5 * dt)
+    comp.kick(st, 0.5 * dt, t)
     comp.drift(st, dt, t)
     t += dt
     comp.compute_forces(st, t)
-    comp.kick(st, 0.5 * dt)
+    comp.kick(st, 0.5 * dt, t)
     return t
 
 

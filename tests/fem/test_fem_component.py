@@ -87,11 +87,11 @@ def test_fem_velocity_table_moves_the_edge_and_reports_reaction():
     c.compute_forces(st, 0.0)
     dt, t = 1e-4, 0.0
     for _ in range(1000):
-        c.kick(st, dt / 2)
+        c.kick(st, dt / 2, t)
         c.drift(st, dt, t)
         t += dt
         c.compute_forces(st, t)
-        c.kick(st, dt / 2)
+        c.kick(st, dt / 2, t)
     left = np.isclose(c.node_X[:, 0], 0.0)
     # x(t) = t^2 on the left edge (v = 2 t), exact for the midpoint drift
     assert np.allclose(st["node_x"][left, 0], 0.0 + t ** 2, atol=1e-9)

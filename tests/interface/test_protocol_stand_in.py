@@ -15,7 +15,10 @@ def _scene(block_velocity=(0.0, 0.0), block_fixed=False, wheel_v=(0.0, -1.0)):
                  "node_spacing": 0.5, "velocity": list(block_velocity), "fixed": block_fixed},
                 {"name": "dummy", "group": "wheel", "rectangle": [50.0, 50.0, 51.0, 51.0], "node_spacing": 0.5}],
         contacts=[mc("debris", "wheel", mu=0.3)], dt_safety=0.1, duration=1.0))
-    wheel = SpringWheel(center=(0.0, 3.02), radius=3.0, n=40, mass=2700e-6 * np.pi * 9.0, k=1e5, velocity=wheel_v)
+    def wheel(first_body, point_offset, threads):
+        return SpringWheel(center=(0.0, 3.02), radius=3.0, n=40, mass=2700e-6 * np.pi * 9.0, k=1e5,
+                           velocity=wheel_v, first_body=first_body, point_offset=point_offset)
+
     return build_scene(case, extra_components=[wheel])
 
 
@@ -33,7 +36,7 @@ def test_protocol_momentum_conserved_between_wheel_and_free_block():
     touched = False
     for _ in range(4000):
         sc.step()
-        touched |= bool(np.any(s.iface["g_fn"] > 0)) if len(s.iface["g_fn"]) else False
+        touched |= bool(np.any(s.iface["grp_fn"] > 0)) if len(s.iface["grp_fn"]) else False
     assert touched
     np.testing.assert_allclose(momentum(), p0, rtol=0, atol=1e-12 * np.abs(p0).max())
     assert abs(energies(m, s)["error"]) < 5e-3

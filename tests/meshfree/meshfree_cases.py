@@ -11,7 +11,7 @@ __all__ = ["grains", "verlet"]
 
 
 def grains(shapes, node_spacing, model="neo-hookean", E=2110.0, nu=0.3, density=8900.0, damping=0.0,
-           options=None, velocity=(0.0, 0.0), periodic_x=None, gravity=(0.0, 0.0), loads=()):
+           options=None, velocity=(0.0, 0.0), periodic_x=None, gravity=(0.0, 0.0), loads=(), threads=1):
     """A component holding one grain per shape, all of one material.
 
     Parameters
@@ -24,6 +24,8 @@ def grains(shapes, node_spacing, model="neo-hookean", E=2110.0, nu=0.3, density=
         Meshfree options of every body.
     loads : sequence of dict
         Load tables; ``"body"`` names are ``"g0"``, ``"g1"``, ...
+    threads : int
+        Above 1 (with more than one grain): the threaded kernels.
     """
     if isinstance(shapes, dict):
         shapes = [shapes]
@@ -34,7 +36,7 @@ def grains(shapes, node_spacing, model="neo-hookean", E=2110.0, nu=0.3, density=
         for k, s in enumerate(shapes)
     ]
     run = {"periodic_x": periodic_x, "gravity": list(gravity)}
-    return MeshfreeComponent.build(run, mat, bodies, list(enumerate(loads)), ".")
+    return MeshfreeComponent.build(run, mat, bodies, list(enumerate(loads)), ".", threads=threads)
 
 
 def verlet(comp, st, dt, n_steps, t0=0.0, every=0, callback=None):
@@ -58,11 +60,11 @@ def verlet(comp, st, dt, n_steps, t0=0.0, every=0, callback=None):
     t = t0
     comp.compute_forces(st, t)
     for k in range(n_steps):
-        comp.kick(st, 0.5 * dt)
+        comp.kick(st, 0.5 * dt, t + 0.5 * dt)
         comp.drift(st, dt, t)
         t += dt
         comp.compute_forces(st, t)
-        comp.kick(st, 0.5 * dt)
+        comp.kick(st, 0.5 * dt, t)
         if every and callback is not None and (k + 1) % every == 0:
             callback(k + 1, t, st)
     return t

@@ -38,9 +38,9 @@ def test_component_mass_is_density_times_area():
     comp = grains([SQUARE, PENTAGON], 0.4, density=8900.0)
     area_pent = 0.5 * abs(np.sum(np.array(PENTAGON["vertices"])[:, 0] * np.roll(np.array(PENTAGON["vertices"])[:, 1], -1)
                                  - np.roll(np.array(PENTAGON["vertices"])[:, 0], -1) * np.array(PENTAGON["vertices"])[:, 1]))
-    m = np.add.reduceat(comp.node_m, comp.body_node[:-1])
+    m = np.add.reduceat(comp.node_mass, comp.body_node[:-1])
     assert m == pytest.approx(8900e-6 * np.array([16.0, area_pent]), rel=1e-12)
-    assert (comp.node_m > 0).all()
+    assert (comp.node_mass > 0).all()
 
 
 def test_component_boundary_forces_action_reaction_and_virtual_work():
@@ -68,7 +68,7 @@ def test_component_boundary_inverse_mass_and_segments():
     inv = np.zeros(comp.n_boundary)
     for b in range(comp.n_boundary):
         k = slice(comp.b_ptr[b], comp.b_ptr[b + 1])
-        inv[b] = np.sum(comp.b_phi[k] ** 2 / comp.node_m[comp.b_nbr[k]])
+        inv[b] = np.sum(comp.b_phi[k] ** 2 / comp.node_mass[comp.b_nbr[k]])
     assert np.allclose(comp.boundary_inv_mass, inv)
     # segments close the contour counter-clockwise (material on the left: positive area)
     a, b = comp.b_x[comp.boundary_segments[:, 0]], comp.b_x[comp.boundary_segments[:, 1]]
@@ -94,7 +94,7 @@ def test_component_fixed_bottom_carries_the_weight():
     st = comp.init_state()
     dt = 0.5 * 2 / np.sqrt(comp.omega2_bulk())
     verlet(comp, st, dt, 3000)
-    weight = comp.node_m.sum() * g * 1e-6
+    weight = comp.node_mass.sum() * g * 1e-6
     assert st["load_reaction"][0, 1] == pytest.approx(-weight, rel=2e-3)
     assert abs(st["load_reaction"][0, 0]) < 1e-3 * abs(weight)
     bottom = np.abs(comp.node_X[:, 1]) < 1e-9
@@ -136,7 +136,7 @@ def test_component_velocity_table_moves_edge_exactly():
     expected = 0.5 * 0.01 * 2.0 + 2.0 * (t - 0.01)
     assert np.allclose(st["node_u"][top, 0], expected, rtol=1e-12)
     assert np.allclose(st["node_v"][top, 0], 2.0)
-    assert comp.free[top, 1].all()
+    assert not comp.imposed[top, 1].any()
 
 
 def test_component_load_conflict_refused():
@@ -157,7 +157,7 @@ def test_component_periodic_strip_joined_end_to_end():
     d[:, 0] -= L * np.round(d[:, 0] / L)
     assert np.allclose(np.hypot(*d.T), 0.5)
     assert np.allclose(np.abs(d[:, 1]), 0.0)
-    assert comp.node_m.sum() == pytest.approx(8900e-6 * 2 * L, rel=1e-12)
+    assert comp.node_mass.sum() == pytest.approx(8900e-6 * 2 * L, rel=1e-12)
     st = comp.init_state()
     # rigid translation and a periodic simple shear + stretch in y: no interior force
     st["node_u"][:] = [0.3, -0.1] + comp.node_X[:, 1:2] * np.array([[0.02, 0.01]])

@@ -34,7 +34,7 @@ def test_contact_step_bound_covers_exact_eigenvalue_of_block_on_floor():
         j = 2 * comp.b_nbr[s] + 1  # normal (y) springs
         Kc[np.ix_(j, j)] += k[b] * np.outer(comp.b_phi[s], comp.b_phi[s])
     K = linear_stiffness(comp).toarray() + Kc
-    exact = sl.eigh(K, np.diag(np.repeat(comp.node_m, 2)), eigvals_only=True)[-1]
+    exact = sl.eigh(K, np.diag(np.repeat(comp.node_mass, 2)), eigvals_only=True)[-1]
     bound = comp.omega2_bulk() + comp.omega2_contact(sc.state.comp[sc.model.components.index(comp)], rec)
     assert exact <= bound <= 1.3 * exact
     assert sc.state.dt_critical == pytest.approx(2 / np.sqrt(bound), rel=1e-9)

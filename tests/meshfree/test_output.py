@@ -104,7 +104,7 @@ def test_output_active_false_on_the_nodes_of_ejected_grains():
     # a flag per body in the state, set by deactivate (the frozen-node mask also holds the
     # nodes that loads fix)
     assert st["body_ejected"].tolist() == [False, True]
-    assert not st["free"][a:b].any()
+    assert st["imposed"][a:b].all()
 
 
 def test_output_active_in_the_file_from_the_frame_a_grain_is_ejected(tmp_path):

@@ -31,7 +31,7 @@ def test_matrix_internal_boundary_bonds_at_t0():
     gg = grains[a] & grains[b]
     bonded_len = st["bond_len"][gg].sum()
     top_len = st["bond_len"][grains[a] ^ grains[b]].sum()
-    polys = [shape_polygon(body["shape"]) for body in m.extras["bodies"] if body["group"] == "grains"]
+    polys = [shape_polygon(body["shape"]) for body in m.bodies if body["group"] == "grains"]
     geo = bonded_fraction(polys, 0.01, 20.0, y_top=8.0)
     internal_one_side = 0.5 * (geo["bonded"] + geo["unbonded_internal"])
     fraction = bonded_len / internal_one_side

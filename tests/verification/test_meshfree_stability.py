@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.meshfree.stability import linear_stiffness
+from hybrid.meshfree.stability import contact_bound, linear_stiffness
 from tests.meshfree.meshfree_cases import grains, verlet
 
 PENTAGON = {"kind": "polygon", "vertices": [[0.0, 0.0], [3.0, -0.5], [4.2, 1.9], [2.0, 3.7], [-0.8, 2.1]]}
@@ -40,7 +40,7 @@ def test_mls_stability_eigenvalue_matches_assembled_stiffness():
     import scipy.sparse as sp
     from scipy.sparse.linalg import eigsh
 
-    s = sp.diags(np.repeat(1 / np.sqrt(comp.node_m), 2))
+    s = sp.diags(np.repeat(1 / np.sqrt(comp.node_mass), 2))
     lam = eigsh(s @ K @ s, k=1, which="LA", return_eigenvectors=False)[0]
     assert comp.omega2_bulk() == pytest.approx(lam, rel=1e-8)
 
@@ -53,9 +53,9 @@ def test_mls_stability_contact_bound_single_point():
     k[b] = 1e4
     j = comp.b_nbr[comp.b_ptr[b]:comp.b_ptr[b + 1]]
     phi = comp.b_phi[comp.b_ptr[b]:comp.b_ptr[b + 1]]
-    s = 1 / np.sqrt(comp.node_m[j])
+    s = 1 / np.sqrt(comp.node_mass[j])
     exact = np.linalg.eigvalsh(1e4 * np.outer(phi * s, phi * s))[-1]
-    bound = comp.omega2_contact(k)
+    bound = contact_bound(comp, k)
     assert exact == pytest.approx(1e4 * comp.boundary_inv_mass[b], rel=1e-12)
     assert exact <= bound * (1 + 1e-12)
     assert bound < 3 * exact

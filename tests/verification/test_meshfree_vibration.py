@@ -36,7 +36,7 @@ def _block(h):
 
 def _modes(comp):
     K = linear_stiffness(comp).toarray()
-    M = np.repeat(comp.node_m, 2)
+    M = np.repeat(comp.node_mass, 2)
     w, V = sl.eigh(K, np.diag(M))
     return w, V
 
@@ -71,7 +71,7 @@ def test_mls_vibration_energy_conserved_over_50_periods(reference):
     energy = []
 
     def record(k, t, s):
-        proj.append((t, float(np.sum(comp.node_m[:, None] * s["node_u"] * mode))))
+        proj.append((t, float(np.sum(comp.node_mass[:, None] * s["node_u"] * mode))))
         energy.append(sum(comp.energies(s)))
 
     verlet(comp, st, dt, n, every=1, callback=record)
