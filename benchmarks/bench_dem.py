@@ -71,7 +71,7 @@ def bench_hybrid(n, steps):
     dt = best
     nb = len(m.body_names) - 2
     return {"n": nb, "points": m.interface.n_points, "step_s": dt, "body_steps": nb / dt,
-            "checks": checks / steps / dt, "contacts": int(np.count_nonzero(s.iface["g_fn"]))}
+            "checks": checks / steps / dt, "contacts": int(np.count_nonzero(s.iface["grp_fn"]))}
 
 
 def bench_pymunk(n, steps, radius=1.0, sides=8):

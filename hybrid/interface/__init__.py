@@ -1,12 +1,8 @@
-"""The coupling module: detection, pair geometry and contact laws between any two bodies."""
+"""The coupling module: detection, pair geometry and contact laws between any two bodies.
+
+The laws themselves are the leaf package ``hybrid.laws``; the kernels in ``hybrid/kernels/``.
+"""
+
+from .core import Interface
 
 __all__ = ["Interface"]
-
-
-def __getattr__(name):
-    # lazy: the kernels import the laws of this package, the Interface imports the kernels
-    if name == "Interface":
-        from .core import Interface
-
-        return Interface
-    raise AttributeError(name)

@@ -14,8 +14,11 @@ that no point moves more than ``skin / 4`` in one step.
 import numpy as np
 
 from ..kernels.bonds import bond_forces, bond_forces_parallel
-from ..kernels.contact import CLOSEST, CONTACT, PROJECTING, candidate_groups, group_geometry, mohr_coulomb_forces
+from ..kernels.contact_forces import mohr_coulomb_forces
+from ..kernels.contact_geometry import CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry
 from ..kernels.detection import build_candidates, max_displacement
+from ..laws.czm import HIST_BROKEN, HIST_D, czm_law_params, czm_new_history
+from ..laws.mohr_coulomb import MC_HIST_E_T, MC_HIST_LEN, MC_HIST_PEN, mc_law_params, mc_new_history
 
 __all__ = ["Interface"]
 
@@ -23,9 +26,15 @@ __all__ = ["Interface"]
 class Interface:
     """Global boundary view and contact laws between groups.
 
+    Everything set up once is computed here, from the components' initial states (the
+    skin, the body ranks, the sharp corners, the segments' reference half-lengths, the
+    laws' parameter arrays); the interface is not written after construction: what a step
+    changes, scratch included, lives in the state dict of ``init_state``.
+
     Parameters
     ----------
     components : list of Component
+    comp_states : list of dict, the components' initial states (``Component.init_state``)
     body_group : (n_bodies,) int64, group id of each body
     group_names : list of str
     contacts : list of normalised ``[[contacts]]`` dicts
@@ -34,7 +43,7 @@ class Interface:
 
     REBUILD_FRACTION = 0.9
 
-    def __init__(self, components, body_group, group_names, contacts, period, threads=1):
+    def __init__(self, components, comp_states, body_group, group_names, contacts, period, threads=1):
         self.period = float(period) if period else 0.0
         # [run] threads > 1: the bonds' laws in parallel (the serial kernel's bits)
         self._bond_kernel = bond_forces_parallel if int(threads) > 1 else bond_forces
@@ -70,51 +79,34 @@ class Interface:
         g = len(group_names)
         gid = {name: k for k, name in enumerate(group_names)}
         self.pair_law = np.full((max(g, 1), max(g, 1)), -1, np.int64)
-        kn, kt, mu, zeta = [], [], [], []
-        czm = {k: [] for k in ("k0", "p_lim", "delta_res", "p_res", "dD_f", "p_f", "mag", "gap", "is")}
-        self.czm_laws = []
         for j, ct in enumerate(contacts):
             a, b = (gid[x] for x in ct["between"])
             self.pair_law[a, b] = self.pair_law[b, a] = j
-            if ct["law"] == "mohr-coulomb":
-                kn.append(ct["k_n"]); kt.append(ct.get("k_t", ct["k_n"]))
-                mu.append(ct["mu"]); zeta.append(ct.get("damping", 0.0))
-                for k in czm:
-                    czm[k].append(0.0)
-            else:
-                ab = ct.get("after_break", {})
-                kn.append(ct["k0"]); kt.append(ct["k0"])
-                mu.append(ab.get("mu", 0.3)); zeta.append(ab.get("damping", 0.0))
-                self.czm_laws.append(j)
-                for k, key in (("k0", "k0"), ("p_lim", "p_lim"), ("delta_res", "delta_res"),
-                               ("p_res", "p_res"), ("p_f", "p_f"), ("gap", "bond_gap")):
-                    czm[k].append(float(ct.get(key, 0.0)))
-                czm["dD_f"].append(float(ct.get("dD_f", 0.0)) if ct["law"] == "czm-fatigue" else 0.0)
-                czm["mag"].append(ct.get("fatigue_mode", "magnitude") == "magnitude")
-                czm["is"].append(True)
-        self.law_kn = np.array(kn, float)
-        self.law_kt = np.array(kt, float)
-        self.law_mu = np.array(mu, float)
-        self.law_zeta = np.array(zeta, float)
-        self.max_zeta = float(self.law_zeta.max()) if len(zeta) else 0.0
-        self.law_is_czm = np.array(czm["is"], bool)
-        self.czm_k0 = np.array(czm["k0"], float)
-        self.czm_p_lim = np.array(czm["p_lim"], float)
-        self.czm_delta_res = np.array(czm["delta_res"], float)
-        self.czm_p_res = np.array(czm["p_res"], float)
-        self.czm_dD_f = np.array(czm["dD_f"], float)
-        self.czm_p_f = np.array(czm["p_f"], float)
-        self.czm_magnitude = np.array(czm["mag"], bool)
-        self.czm_bond_gap = np.array(czm["gap"], float)
+        mc = mc_law_params(contacts)
+        self.law_kn = mc["k_n"]
+        self.law_kt = mc["k_t"]
+        self.law_mu = mc["mu"]
+        self.law_zeta = mc["damping"]
+        self.max_zeta = float(self.law_zeta.max()) if len(contacts) else 0.0
+        czm = czm_law_params(contacts)
+        self.law_is_czm = czm["is_czm"]
+        self.czm_laws = [int(j) for j in np.flatnonzero(self.law_is_czm)]
+        self.czm_k0 = czm["k0"]
+        self.czm_p_lim = czm["p_lim"]
+        self.czm_delta_res = czm["delta_res"]
+        self.czm_p_res = czm["p_res"]
+        self.czm_dD_f = czm["dD_f"]
+        self.czm_p_f = czm["p_f"]
+        self.czm_magnitude = czm["magnitude"]
+        self.czm_bond_gap = czm["bond_gap"]
         self.has_bonds = bool(self.czm_laws)
         self.active = bool(len(contacts)) and n > 0
+        self._setup_geometry(self.boundary_positions(comp_states) if self.active else None)
 
     # ------------------------------------------------------------------------------
     def init_state(self, comp_states):
         """Interface arrays; a scene without contact laws allocates none."""
         if not self.active:
-            self.skin = 0.0
-            self.body_rank = np.arange(len(self.body_group), dtype=np.int64)
             return {"grp_pt": np.zeros(0, np.int64), "n_rebuilds": np.zeros(1, np.int64)}
         n = self.n_points
         st = {
@@ -126,9 +118,10 @@ class Interface:
             "diss": np.zeros(2),    # accumulated friction, damping dissipation
             "n_rebuilds": np.zeros(1, np.int64),
             "pt_active": np.ones(n, bool),
+            # scratch of the Mohr-Coulomb kernel: contact length per body (zeros between steps)
+            "body_contact_len": np.zeros(len(self.body_group)),
         }
         self.gather_kinematics(st, comp_states)
-        self._finish_setup(st)
         self.rebuild(st)
         if self.has_bonds:
             self._create_bonds(st)
@@ -154,14 +147,12 @@ class Interface:
         node_side = self.body_rank[self.pt_body[st["grp_pt"]]] < self.body_rank[st["grp_body"]]
         guard = bonded & ~node_side & self.pt_corner[st["grp_pt"]]
         bonded &= node_side
-        from .laws.czm import HIST_SIZE
-
         m = int(bonded.sum())
         st.update({
             "bond_pt": st["grp_pt"][bonded].copy(), "bond_seg": seg_[bonded].copy(),
             "bond_body": st["grp_body"][bonded].copy(), "bond_law": law[bonded].copy(),
             "bond_gap0": gap[bonded].copy(), "bond_xi0": xi[bonded].copy(),
-            "bond_hist": np.zeros((m, HIST_SIZE)), "bond_pn": np.zeros(m), "bond_pt_": np.zeros(m),
+            "bond_hist": czm_new_history(m), "bond_pn": np.zeros(m), "bond_ptan": np.zeros(m),
             "bond_len": ln[bonded].copy(), "bond_energy": np.zeros(1), "bond_diss": np.zeros(1),
         })
         nbod = len(self.body_group)
@@ -209,8 +200,6 @@ class Interface:
         self._update_skip(st)
 
     def _update_skip(self, st):
-        from .laws.czm import HIST_BROKEN
-
         bg = st["bond_group"]
         ok = bg >= 0
         st["grp_skip"][bg[ok]] = st["bond_hist"][ok, HIST_BROKEN] == 0.0
@@ -229,12 +218,12 @@ class Interface:
         """
         gone = np.isin(self.pt_body, bodies)
         e_n = e_t = 0.0
-        if "g_hist" in st and len(st["grp_pt"]):
+        if "grp_hist" in st and len(st["grp_pt"]):
             mine = gone[st["grp_pt"]] | np.isin(st["grp_body"], bodies)
-            h = st["g_hist"][mine]
+            h = st["grp_hist"][mine]
             law = self.pair_law[self.pt_group[st["grp_pt"][mine]], self.body_group[st["grp_body"][mine]]]
-            e_n = float(np.sum(0.5 * self.law_kn[law] * h[:, 0] ** 2 * h[:, 5]))
-            e_t = float(np.sum(h[:, 3]))
+            e_n = float(np.sum(0.5 * self.law_kn[law] * h[:, MC_HIST_PEN] ** 2 * h[:, MC_HIST_LEN]))
+            e_t = float(np.sum(h[:, MC_HIST_E_T]))
         st["pt_active"][gone] = False
         self.rebuild(st)
         if "energy" in st:
@@ -246,8 +235,6 @@ class Interface:
         nbod = len(self.body_group)
         if "bond_pt" not in st:
             return np.zeros(nbod, np.int64), np.zeros(nbod, np.int64)
-        from .laws.czm import HIST_BROKEN
-
         bodies = np.concatenate([self.pt_body[st["bond_pt"]], st["bond_body"]])
         broken = np.tile(st["bond_hist"][:, HIST_BROKEN] > 0, 2)
         return (np.bincount(bodies, minlength=nbod),
@@ -257,17 +244,19 @@ class Interface:
         """(n_points,) float: the damage D of the bond of each bonded boundary point (max), else 0."""
         d = np.zeros(self.n_points)
         if "bond_pt" in st and len(st["bond_pt"]):
-            np.maximum.at(d, st["bond_pt"], st["bond_hist"][:, 0])
+            np.maximum.at(d, st["bond_pt"], st["bond_hist"][:, HIST_D])
             a = self.seg[st["bond_seg"]]
-            np.maximum.at(d, a[:, 0], st["bond_hist"][:, 0])
-            np.maximum.at(d, a[:, 1], st["bond_hist"][:, 0])
+            np.maximum.at(d, a[:, 0], st["bond_hist"][:, HIST_D])
+            np.maximum.at(d, a[:, 1], st["bond_hist"][:, HIST_D])
         return d
 
-    def _finish_setup(self, st):
-        x = st["x"]
+    def _setup_geometry(self, x):
+        """Skin, body ranks, sharp corners, segment half-lengths and the cell cap, from the
+        boundary positions ``x`` (n_points, 2) at t = 0 (None: no contact laws)."""
         n = self.n_points
         nbod = len(self.body_group)
-        if n == 0 or len(self.seg) == 0:
+        self.max_cells = 4 * (n + len(self.seg)) + 64
+        if x is None or n == 0 or len(self.seg) == 0:
             self.skin = 0.0
             self.body_rank = np.arange(nbod, dtype=np.int64)
             self.pt_corner = np.zeros(n, bool)
@@ -295,15 +284,12 @@ class Interface:
         d2[:, 0] = min_image_np(d2[:, 0], self.period)
         cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
         dot = np.einsum("ij,ij->i", d1, d2)
-        from ..kernels.contact import CORNER_COS
-
         n1 = np.linalg.norm(d1, axis=1)
         n2 = np.linalg.norm(d2, axis=1)
         self.pt_corner = (cross > 0) & (dot < CORNER_COS * n1 * n2) & (self.seg_of_a >= 0) & (self.seg_of_b >= 0)
         self.skin = 0.5 * float(mean_len[np.isfinite(mean_len)].min())
         if self.has_bonds:  # every bonded pair must be a candidate at t = 0
             self.skin = max(self.skin, 1.5 * float(self.czm_bond_gap.max()))
-        self.max_cells = 4 * (n + len(self.seg)) + 64
 
     # ------------------------------------------------------------------------------
     def boundary_positions(self, comp_states):
@@ -344,8 +330,8 @@ class Interface:
         # a point in contact keeps its reach however deep it has gone (a contact in progress
         # is never dropped by a rebuild)
         depth = np.zeros(len(x))
-        if "g_hist" in st and len(st["g_hist"]):
-            np.maximum.at(depth, st["grp_pt"], st["g_hist"][:, 0])
+        if "grp_hist" in st and len(st["grp_hist"]):
+            np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
         cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * lmax) * 1.000001
         cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
                                              self.pt_corner, self.body_rank,
@@ -356,44 +342,42 @@ class Interface:
         nbod = len(self.body_group)
         new_key = gpt * nbod + gbody
         slip = np.zeros(len(gpt))
-        hist = np.zeros((len(gpt), 7))
-        hist[:, 4] = -1.0
-        hist[:, 6] = -1.0
+        hist = mc_new_history(len(gpt))
         if "grp_key" in st and len(st["grp_key"]):
             old_key = st["grp_key"]
             pos = np.searchsorted(old_key, new_key)
             pos = np.minimum(pos, len(old_key) - 1)
             hit = old_key[pos] == new_key
-            slip[hit] = st["g_slip"][pos[hit]]
-            hist[hit] = st["g_hist"][pos[hit]]
+            slip[hit] = st["grp_slip"][pos[hit]]
+            hist[hit] = st["grp_hist"][pos[hit]]
             # a pair that leaves the list while in contact releases its tangential spring
             lost = np.ones(len(old_key), bool)
             lost[pos[hit]] = False
-            st["diss"][0] += float(st["g_hist"][lost, 3].sum())
+            st["diss"][0] += float(st["grp_hist"][lost, MC_HIST_E_T].sum())
         g = len(gpt)
         st.update({
             "cand_seg": cand_seg, "grp_start": start, "grp_pt": gpt, "grp_body": gbody,
-            "grp_key": new_key, "grp_skip": np.zeros(g, bool), "g_slip": slip, "g_hist": hist,
-            "g_seg": np.full(g, -1, np.int64), "g_xi": np.zeros(g), "g_gap": np.zeros(g),
-            "g_len": np.zeros(g), "g_n": np.zeros((g, 2)), "g_vtx": np.zeros(g, bool),
-            "g_grad": np.zeros(g, bool),
-            "g_fn": np.zeros(g), "g_ft": np.zeros(g),
+            "grp_key": new_key, "grp_skip": np.zeros(g, bool), "grp_slip": slip, "grp_hist": hist,
+            "grp_seg": np.full(g, -1, np.int64), "grp_xi": np.zeros(g), "grp_gap": np.zeros(g),
+            "grp_len": np.zeros(g), "grp_n": np.zeros((g, 2)), "grp_vtx": np.zeros(g, bool),
+            "grp_grad": np.zeros(g, bool),
+            "grp_fn": np.zeros(g), "grp_ft": np.zeros(g),
         })
-        self.body_clen = np.zeros(nbod)
         st["x_ref"][:] = x
         st["n_rebuilds"][0] += 1
         if "bond_key" in st:
             self._map_bonds(st)
 
-    def compute(self, st, dt):
-        """Contact forces of this step into ``st["f"]`` (zeroed first)."""
+    def contact_forces(self, st, dt):
+        """Contact forces of this step into ``st["f"]`` (zeroed first): the bonds' CZM, then
+        Mohr-Coulomb on the candidate groups; their energies into ``st``."""
         st["f"][:] = 0.0
         if "bond_pt" in st and len(st["bond_pt"]):
             eb = np.zeros(2)
             self._bond_kernel(st["x"], self.seg, self.period, st["bond_pt"],
                         st["bond_seg"], st["bond_law"], st["bond_gap0"], st["bond_xi0"], self.czm_k0,
                         self.czm_p_lim, self.czm_delta_res, self.czm_p_res, self.czm_dD_f, self.czm_p_f,
-                        self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_pt_"], st["bond_len"],
+                        self.czm_magnitude, st["bond_hist"], st["bond_pn"], st["bond_ptan"], st["bond_len"],
                         st["f"], eb)
             st["bond_energy"][0] = eb[0]
             st["bond_diss"][0] += eb[1]
@@ -402,16 +386,16 @@ class Interface:
             st["energy"][0] = 0.0
             return
         group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
-                       st["cand_seg"], self.period, CONTACT, st["g_seg"], st["g_xi"], st["g_gap"],
-                       st["g_len"], st["g_n"], st["g_vtx"], st["g_grad"])
+                       st["cand_seg"], self.period, CONTACT, st["grp_seg"], st["grp_xi"], st["grp_gap"],
+                       st["grp_len"], st["grp_n"], st["grp_vtx"], st["grp_grad"])
         e = np.zeros(3)
         mohr_coulomb_forces(dt, st["x"], st["v"], self.seg, self.seg_of_a, self.seg_of_b, self.seg_half0,
                             self.pt_weight, self.period, self.pt_body, self.pt_group, self.pt_rigid,
                             self.pt_inv_mass, self.body_mass, st["grp_pt"], st["grp_body"], st["grp_skip"],
                             self.pair_law, self.law_kn, self.law_kt, self.law_mu, self.law_zeta,
-                            st["g_seg"], st["g_xi"], st["g_gap"], st["g_len"], st["g_n"], st["g_vtx"],
-                            st["g_grad"], self.body_clen,
-                            st["g_slip"], st["g_hist"], st["g_fn"], st["g_ft"], st["f"], e)
+                            st["grp_seg"], st["grp_xi"], st["grp_gap"], st["grp_len"], st["grp_n"], st["grp_vtx"],
+                            st["grp_grad"], st["body_contact_len"],
+                            st["grp_slip"], st["grp_hist"], st["grp_fn"], st["grp_ft"], st["f"], e)
         st["energy"][0] = e[0]
         st["diss"][0] += e[1]
         st["diss"][1] += e[2]
@@ -422,10 +406,10 @@ class Interface:
         if not self.active or len(st.get("grp_pt", ())) == 0:
             return {"position": np.zeros((0, 2)), "normal_force": np.zeros(0),
                     "tangential_force": np.zeros(0), "bodies": np.zeros((0, 2), np.int64)}
-        m = st["g_fn"] != 0.0
+        m = st["grp_fn"] != 0.0
         gpt = st["grp_pt"][m]
-        return {"position": st["x"][gpt].copy(), "normal_force": st["g_fn"][m].copy(),
-                "tangential_force": st["g_ft"][m].copy(),
+        return {"position": st["x"][gpt].copy(), "normal_force": st["grp_fn"][m].copy(),
+                "tangential_force": st["grp_ft"][m].copy(),
                 "bodies": np.column_stack([self.pt_body[gpt], st["grp_body"][m]])}
 
     # ------------------------------------------------------------------------------

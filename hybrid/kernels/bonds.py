@@ -10,8 +10,8 @@ configuration: normal ``gap - gap0``, tangential ``(xi - xi0) * |segment|``.
 import numpy as np
 from numba import njit, prange
 
-from ..interface.laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
-from .contact import segment_frame
+from ..laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
+from .contact_geometry import segment_frame
 
 __all__ = ["bond_forces", "bond_forces_parallel", "bond_openings"]
 
@@ -27,13 +27,13 @@ def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
 
 @njit(cache=True, inline="always")
 def _bond(k, x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0, law_k0, law_plim,
-          law_dres, law_pres, law_dDf, law_pf, law_mag, hist, bond_pn, bond_pt_, bond_len, out):
+          law_dres, law_pres, law_dDf, law_pf, law_mag, hist, bond_pn, bond_ptan, bond_len, out):
     """Bond k's law and forces: (0: broken before, 1: forces, 2: forces and stored energy,
     segment ends a, b); ``out`` = force on the node (2), minus the forces on a and b (2 + 2),
     damage dissipation, stored energy (µJ/m)."""
     if hist[k, HIST_BROKEN] > 0.0:
         bond_pn[k] = 0.0
-        bond_pt_[k] = 0.0
+        bond_ptan[k] = 0.0
         return 0, 0, 0
     i = bond_pt[k]
     a, b, ln, tx, ty, xi, gap = segment_frame(x, seg, i, bond_seg[k], period)
@@ -50,7 +50,7 @@ def _bond(k, x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0, l
                                        law_pres[law], hist[k])
         kind = 2
     bond_pn[k] = pn
-    bond_pt_[k] = pt
+    bond_ptan[k] = pt
     bond_len[k] = l
     nx = ty
     ny = -tx
@@ -78,7 +78,7 @@ def _bond(k, x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0, l
 @njit(cache=True)
 def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                 law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
-                bond_pn, bond_pt_, bond_len, f, energy):
+                bond_pn, bond_ptan, bond_len, f, energy):
     """Cohesive forces of all intact bonds for one step; damage updated in ``hist``.
 
     Parameters
@@ -88,7 +88,7 @@ def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0
     bond_gap0, bond_xi0 : (m,) float: gap (µm) and parameter at bonding
     law_* : (n_laws,) float / bool: k0 (MPa/µm), p_lim, delta_res, p_res, dD_f, p_f, magnitude mode
     hist : (m, HIST_SIZE) float, the law's history rows, updated
-    bond_pn, bond_pt_ : (m,) float, out: normal (> 0 tensile) and tangential tractions, MPa
+    bond_pn, bond_ptan : (m,) float, out: normal (> 0 tensile) and tangential tractions, MPa
     bond_len : (m,) float, tributary length at bonding (reference), µm; on a deformable body a
         length recomputed from the deformed boundary would make the bond non-conservative
     f : (n, 2) float, accumulated forces on boundary points, N/m
@@ -99,7 +99,7 @@ def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0
     for k in range(bond_pt.shape[0]):
         kind, a, b = _bond(k, x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                            law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
-                           bond_pn, bond_pt_, bond_len, out)
+                           bond_pn, bond_ptan, bond_len, out)
         if kind == 0:
             continue
         energy[1] += out[6]
@@ -118,7 +118,7 @@ def bond_forces(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0
 @njit(cache=True, parallel=True)
 def bond_forces_parallel(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                          law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
-                         bond_pn, bond_pt_, bond_len, f, energy):
+                         bond_pn, bond_ptan, bond_len, f, energy):
     """Threaded :func:`bond_forces` (same arguments), with the serial kernel's bits: the
     bonds' laws in parallel (each bond's history is its own), then their forces and energies
     added in bond order, with the same expressions, in one serial pass."""
@@ -129,7 +129,7 @@ def bond_forces_parallel(x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0,
     for k in prange(m):
         kind, a, b = _bond(k, x, seg, period, bond_pt, bond_seg, bond_law, bond_gap0, bond_xi0,
                            law_k0, law_plim, law_dres, law_pres, law_dDf, law_pf, law_mag, hist,
-                           bond_pn, bond_pt_, bond_len, work[k])
+                           bond_pn, bond_ptan, bond_len, work[k])
         state[k] = kind
         seg_ab[k, 0] = a
         seg_ab[k, 1] = b

@@ -71,12 +71,11 @@ __all__ = [
     "HIST_LAST_OPEN_T",
     "czm_bond_update",
     "czm_stored_energy",
-    "czm_envelope",
     "czm_strength",
     "czm_envelope_opening",
     "czm_secant_stiffness",
     "czm_new_history",
-    "czm_param_problems",
+    "czm_law_params",
 ]
 
 HIST_D = 0
@@ -113,22 +112,6 @@ def czm_secant_stiffness(D, k0, p_lim, delta_res, p_res):
     if D <= 0.0:
         return k0
     return czm_strength(D, p_lim, p_res) / czm_envelope_opening(D, k0, p_lim, delta_res)
-
-
-@njit(cache=True, inline="never")
-def czm_envelope(delta, k0, p_lim, delta_res, p_res):
-    """Monotonic envelope of the law: traction (MPa) at opening ``delta`` (µm).
-
-    ``k0 delta`` up to ``delta_lim = p_lim / k0`` (and for all compressive ``delta < 0``),
-    linear softening towards ``p_res`` for ``delta_lim < delta < delta_res``, 0 from
-    ``delta_res`` on (the bond is broken there, D = 1).
-    """
-    delta_lim = p_lim / k0
-    if delta <= delta_lim:
-        return k0 * delta
-    if delta < delta_res:
-        return p_lim + (p_res - p_lim) * (delta - delta_lim) / (delta_res - delta_lim)
-    return 0.0
 
 
 @njit(cache=True)
@@ -322,37 +305,30 @@ def czm_new_history(n_bonds):
     return np.zeros((int(n_bonds), HIST_SIZE), dtype=np.float64)
 
 
-def czm_param_problems(k0, p_lim, delta_res, p_res, dD_f, p_f):
-    """What is wrong with a set of law parameters, for the case validator.
+def czm_law_params(contacts):
+    """The cohesive parameters of every ``[[contacts]]`` entry, as kernel arrays.
+
+    Parameters
+    ----------
+    contacts : list of dict
+        The normalised ``[[contacts]]`` tables of a loaded case (every default filled).
 
     Returns
     -------
-    list of (key, message)
-        Empty when the parameters define a valid triangle; the caller turns each entry
-        into a ``CaseError`` naming the key.
+    dict of (n_laws,) arrays, zeros (``is_czm`` False) for a Mohr-Coulomb entry:
+    ``k0`` (MPa/µm), ``p_lim``, ``p_res`` (MPa), ``delta_res`` (µm), ``dD_f`` (1/MPa,
+    0 for law "czm"), ``p_f`` (MPa), ``bond_gap`` (µm), ``magnitude`` (bool: the
+    fatigue_mode "magnitude"), ``is_czm`` (bool).
     """
-    problems = []
-    if not k0 > 0.0:
-        problems.append(("k0", "k0 must be > 0 (MPa/µm)"))
-    if not p_lim > 0.0:
-        problems.append(("p_lim", "p_lim must be > 0 (MPa)"))
-    if not delta_res > 0.0:
-        problems.append(("delta_res", "delta_res must be > 0 (µm)"))
-    if not p_res >= 0.0:
-        problems.append(("p_res", "p_res must be >= 0 (MPa)"))
-    if not dD_f >= 0.0:
-        problems.append(("dD_f", "dD_f must be >= 0 (1/MPa)"))
-    if not p_f >= 0.0:
-        problems.append(("p_f", "p_f must be >= 0 (MPa)"))
-    if problems:
-        return problems
-    if not p_lim / k0 < delta_res:
-        problems.append(("delta_res", "p_lim / k0 = %g µm must be below delta_res = %g µm "
-                         "(else the triangle is invalid: raise k0 or delta_res)"
-                         % (p_lim / k0, delta_res)))
-    if not p_res <= p_lim:
-        problems.append(("p_res", "p_res must not exceed p_lim"))
-    if dD_f > 0.0 and not p_f < p_lim:
-        problems.append(("p_f", "p_f must be below p_lim (a bond whose strength is at or "
-                         "below p_f is broken at once)"))
-    return problems
+    keys = ("k0", "p_lim", "delta_res", "p_res", "dD_f", "p_f", "bond_gap")
+    out = {k: np.zeros(len(contacts)) for k in keys}
+    out["magnitude"] = np.zeros(len(contacts), bool)
+    out["is_czm"] = np.zeros(len(contacts), bool)
+    for j, ct in enumerate(contacts):
+        if ct["law"] == "mohr-coulomb":
+            continue
+        for k in keys:
+            out[k][j] = ct[k]
+        out["magnitude"][j] = ct["fatigue_mode"] == "magnitude"
+        out["is_czm"][j] = True
+    return out

@@ -1,6 +1,6 @@
 """Independent integration of the fatigue law (paper Eq. 3) for verification tests.
 
-Written apart from ``hybrid.interface.laws.czm`` (which solves Eq. 3 step by step,
+Written apart from ``hybrid.laws.czm`` (which solves Eq. 3 step by step,
 implicitly, on the tractions it returns) and sharing no code with it: here Eq. 3 is taken
 in its continuum form
 

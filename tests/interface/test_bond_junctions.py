@@ -14,7 +14,7 @@ import numpy as np
 
 import hybrid
 from hybrid.integrate import energies
-from hybrid.interface.laws.czm import HIST_BROKEN
+from hybrid.laws.czm import HIST_BROKEN
 
 
 def _matrix_case(model="meshfree"):

@@ -40,8 +40,8 @@ def _energy_and_force(sc, x):
     st["x"][:] = x
     st["v"][:] = 0.0
     iface = sc.model.interface
-    iface.compute(st, 1e-6)
-    iface.compute(st, 1e-6)  # not a contact onset (that step's force is corrected)
+    iface.contact_forces(st, 1e-6)
+    iface.contact_forces(st, 1e-6)  # not a contact onset (that step's force is corrected)
     return float(st["energy"][0]), st["f"].copy()
 
 
@@ -107,7 +107,7 @@ def test_contact_inside_a_reflex_vertex_is_a_vertex_contact(phi):
     e0, f = _energy_and_force(sc, x0)
     g = np.flatnonzero(st["grp_pt"] == apex)
     assert len(g) == 1
-    assert st["g_vtx"][g[0]] and st["g_gap"][g[0]] == pytest.approx(-d, rel=1e-9)
+    assert st["grp_vtx"][g[0]] and st["grp_gap"][g[0]] == pytest.approx(-d, rel=1e-9)
     assert e0 > 0.0
     worst, scale = _gradient_error(sc, x0, f)
     assert worst < 1e-6 * scale, (worst, scale)

@@ -48,8 +48,8 @@ def _tangential_moment(sc):
     does not change under a rotation, so they exert no net moment; nor do the couples of the
     contact tributary's gradient (their forces sum to zero and so do their moments)."""
     st = sc.state.iface
-    act = (st["g_seg"] >= 0) & (st["g_fn"] != 0.0)
-    return float(np.sum(st["g_gap"][act] * st["g_ft"][act]))
+    act = (st["grp_seg"] >= 0) & (st["grp_fn"] != 0.0)
+    return float(np.sum(st["grp_gap"][act] * st["grp_ft"][act]))
 
 
 @pytest.mark.parametrize("law", LAWS)

@@ -1,4 +1,4 @@
-"""Law-level verification of the triangular CZM with fatigue (hybrid.interface.laws.czm).
+"""Law-level verification of the triangular CZM with fatigue (hybrid.laws.czm).
 
 The fatigue references come from ``fatigue_reference.py`` (closed form per cycle and scipy
 ODEs), an integration of Eq. 3 independent of the law's step-by-step implicit update.
@@ -13,16 +13,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-from hybrid.interface.laws.czm import (
+from hybrid.laws.czm import (
     HIST_BROKEN,
     HIST_D,
     HIST_D_FATIGUE,
     HIST_SIZE,
     czm_bond_update,
-    czm_envelope,
     czm_envelope_opening,
     czm_new_history,
-    czm_param_problems,
     czm_stored_energy,
     czm_strength,
 )
@@ -129,20 +127,14 @@ def traction_controlled_cycles(amplitude, n_steps, n_cycles, k0, p_lim, delta_re
 
 # ----------------------------------------------------------------------------- envelope
 
-def test_czm_envelope_shape():
-    p_res = 100.0
-    d = np.linspace(-0.001, 0.003, 4001)
-    p = np.array([czm_envelope(x, K0, P_LIM, DELTA_RES, p_res) for x in d])
-    assert czm_envelope(DELTA_LIM, K0, P_LIM, DELTA_RES, p_res) == pytest.approx(P_LIM, rel=1e-14)
-    assert p.max() == pytest.approx(P_LIM, rel=1e-12)
-    assert d[np.argmax(p)] == pytest.approx(DELTA_LIM, abs=1e-6)
-    elastic = d <= DELTA_LIM
-    np.testing.assert_allclose(p[elastic], K0 * d[elastic], rtol=1e-14, atol=1e-9)
-    soft = (d > DELTA_LIM) & (d < DELTA_RES)
-    expect = P_LIM + (p_res - P_LIM) * (d[soft] - DELTA_LIM) / (DELTA_RES - DELTA_LIM)
-    np.testing.assert_allclose(p[soft], expect, rtol=1e-12)
-    assert czm_envelope(DELTA_RES * (1 - 1e-9), K0, P_LIM, DELTA_RES, p_res) == pytest.approx(p_res, rel=1e-5)
-    assert np.all(p[d >= DELTA_RES] == 0.0)
+def _envelope(delta, p_res=0.0):
+    """The triangle of the paper's Fig. 9 (the reference the law's path must follow):
+    k0 delta up to delta_lim, linear softening to p_res at delta_res, 0 beyond."""
+    if delta <= DELTA_LIM:
+        return K0 * delta
+    if delta < DELTA_RES:
+        return P_LIM + (p_res - P_LIM) * (delta - DELTA_LIM) / (DELTA_RES - DELTA_LIM)
+    return 0.0
 
 
 def test_czm_monotonic_opening_peak_and_zero_beyond_res():
@@ -151,7 +143,7 @@ def test_czm_monotonic_opening_peak_and_zero_beyond_res():
     i = np.argmax(out[:, 0])
     assert out[i, 0] == pytest.approx(P_LIM, rel=1e-3)
     assert d[i] == pytest.approx(DELTA_LIM, rel=1e-3)
-    env = np.array([czm_envelope(x, K0, P_LIM, DELTA_RES, 0.0) for x in d])
+    env = np.array([_envelope(x) for x in d])
     np.testing.assert_allclose(out[:, 0], env, rtol=1e-12, atol=1e-9)
     assert np.all(out[d >= DELTA_RES, 0] == 0.0)
     assert hist[HIST_BROKEN] == 1.0 and hist[HIST_D] == 1.0
@@ -194,7 +186,7 @@ def test_czm_secant_unloading_returns_to_zero_and_reloads_on_secant():
     np.testing.assert_allclose(out[back, 3], D1, rtol=1e-12)
     assert out[n1 + len(unload) - 1, 0] == 0.0
     assert np.all(out[back, 2] == 0.0)
-    env = np.array([czm_envelope(x, K0, P_LIM, DELTA_RES, 0.0) for x in further])
+    env = np.array([_envelope(x) for x in further])
     np.testing.assert_allclose(out[-len(further):, 0], env, rtol=1e-12)
 
 
@@ -243,14 +235,6 @@ def test_czm_plain_law_runs_no_fatigue():
     assert np.all(out[:, 3] == 0.0)
     np.testing.assert_allclose(out[:, 0], K0 * d, rtol=1e-14)
     assert hist[HIST_D_FATIGUE] == 0.0
-
-
-def test_czm_param_problems_refuses_invalid_triangle():
-    assert czm_param_problems(K0, P_LIM, DELTA_RES, 0.0, 0.05, 0.0) == []
-    keys = [k for k, _ in czm_param_problems(1e5, P_LIM, DELTA_RES, 0.0, 0.05, 0.0)]
-    assert keys == ["delta_res"]
-    keys = [k for k, _ in czm_param_problems(K0, P_LIM, DELTA_RES, 900.0, 0.05, 900.0)]
-    assert keys == ["p_res", "p_f"]
 
 
 # ----------------------------------------------------------------------------- fatigue
@@ -452,7 +436,7 @@ def test_czm_energy_balance_until_broken():
 _NOJIT_SCRIPT = r"""
 import json, sys
 import numpy as np
-from hybrid.interface.laws.czm import czm_bond_update, czm_stored_energy, HIST_SIZE
+from hybrid.laws.czm import czm_bond_update, czm_stored_energy, HIST_SIZE
 path = json.loads(sys.argv[1])
 hist = np.zeros(HIST_SIZE)
 rows = []
@@ -517,3 +501,23 @@ def test_czm_fatigue_breaks_when_strength_falls_to_threshold():
     assert fail_ref > 20 and abs(n - fail_ref) <= 1
     # the bond broke although D had not reached 1: p_max(D) reached p_f first
     assert D_before < (P_LIM - p_f) / P_LIM < 1.0 and hist[HIST_D] == 1.0
+
+
+def test_czm_law_params_from_normalised_tables():
+    import hybrid
+    from hybrid.laws.czm import czm_law_params
+    from tests.helpers import mc, rigid_case
+
+    czm = {"between": ["wall", "wall"], "law": "czm-fatigue", "k0": K0, "p_lim": P_LIM,
+           "delta_res": DELTA_RES, "dD_f": 0.05, "fatigue_mode": "tension"}
+    case = hybrid.load_case(rigid_case(
+        bodies=[{"name": "a", "group": "debris", "rectangle": [0.0, 0.0, 1.0, 1.0], "node_spacing": 0.5},
+                {"name": "b", "group": "wall", "rectangle": [2.0, 0.0, 3.0, 1.0], "node_spacing": 0.5}],
+        contacts=[mc("debris", "wall"), czm]))
+    p = czm_law_params(case.contacts)
+    np.testing.assert_array_equal(p["is_czm"], [False, True])
+    np.testing.assert_array_equal(p["k0"], [0.0, K0])
+    np.testing.assert_array_equal(p["dD_f"], [0.0, 0.05])
+    np.testing.assert_array_equal(p["p_res"], [0.0, 0.0])
+    np.testing.assert_array_equal(p["magnitude"], [False, False])
+    assert p["bond_gap"][1] == 0.01  # the case's default, filled by load_case

@@ -1,110 +1,126 @@
-"""Law-level tests of the Mohr-Coulomb contact (hybrid.interface.laws.mohr_coulomb)."""
+"""Law-level tests of the Mohr-Coulomb contact (hybrid.laws.mohr_coulomb), the function the
+contact kernel (hybrid/kernels/contact_forces.py) calls."""
 
 import numpy as np
 import pytest
 
-from hybrid.interface.laws.mohr_coulomb import (
+import hybrid
+from hybrid.laws.mohr_coulomb import (
+    MC_HIST_GAP,
+    MC_HIST_SEG,
     MC_HIST_SIZE,
-    MC_HIST_SLIP,
-    mc_contact,
-    mc_damping_power,
-    mc_stored_energy,
+    mc_law_params,
+    mc_new_history,
+    mc_tractions,
 )
+from tests.helpers import mc, rigid_case
 
 K_N = 1e6  # MPa/µm
 K_T = 5e5  # MPa/µm
 MU = 0.3
 
 
-def slide(pen, increments, hist=None, c_n=0.0, v_n=0.0, fn=mc_contact):
-    if hist is None:
-        hist = np.zeros(MC_HIST_SIZE)
-    out = np.array([fn(pen, ds, K_N, K_T, MU, c_n, v_n, hist) for ds in increments])
-    return out, hist
+def slide(pen, increments, slip=0.0, c_n=0.0, v_close=0.0, fn=mc_tractions):
+    """Tractions along a path of slip increments at a fixed penetration; per step
+    (p_n, p_t, slip, friction dissipation), the dissipation booked as the contact kernel
+    books it: the trapezoidal work of p_t minus the change of the spring's energy."""
+    out = []
+    p_t_old = -K_T * slip
+    for ds in increments:
+        p_n, p_t, s = fn(pen, slip, ds, K_N, K_T, MU, c_n, v_close)
+        d = -0.5 * (p_t_old + p_t) * ds - 0.5 * K_T * (s * s - slip * slip)
+        out.append((p_n, p_t, s, d))
+        slip, p_t_old = s, p_t
+    return np.array(out)
 
 
-def test_mc_contact_no_contact_returns_zeros_and_resets():
-    hist = np.array([1e-4])
-    p_n, p_t, d = mc_contact(-1e-3, 1e-4, K_N, K_T, MU, 0.0, 0.0, hist)
-    assert (p_n, p_t) == (0.0, 0.0)
-    assert hist[MC_HIST_SLIP] == 0.0
-    # the elastic tangential energy released by the reset is reported as dissipated
-    assert d == pytest.approx(0.5 * K_T * 1e-8, rel=1e-14)
-    assert mc_contact(0.0, 0.0, K_N, K_T, MU, 0.0, 0.0, hist) == (0.0, 0.0, 0.0)
-    assert mc_stored_energy(-1e-3, K_N, K_T, hist) == 0.0
-
-
-def test_mc_contact_normal_penalty_damping_and_no_tension():
-    hist = np.zeros(MC_HIST_SIZE)
+def test_mc_tractions_normal_penalty_damping_and_no_tension():
     pen = 2e-4
-    assert mc_contact(pen, 0.0, K_N, K_T, MU, 0.0, 0.0, hist)[0] == pytest.approx(K_N * pen)
+    assert mc_tractions(pen, 0.0, 0.0, K_N, K_T, MU, 0.0, 0.0)[0] == K_N * pen
     c_n = 3.0
-    assert mc_contact(pen, 0.0, K_N, K_T, MU, c_n, 5.0, hist)[0] == pytest.approx(K_N * pen + c_n * 5.0)
-    # fast separation: the damping would pull, the pressure is clipped at 0
-    p_n = mc_contact(pen, 0.0, K_N, K_T, MU, c_n, -1e3, hist)[0]
-    assert p_n == 0.0
-    assert mc_damping_power(pen, K_N, p_n, -1e3) == pytest.approx(K_N * pen * 1e3)
-    p_n = mc_contact(pen, 0.0, K_N, K_T, MU, c_n, 5.0, hist)[0]
-    assert mc_damping_power(pen, K_N, p_n, 5.0) == pytest.approx(c_n * 25.0)
+    assert mc_tractions(pen, 0.0, 0.0, K_N, K_T, MU, c_n, 5.0)[0] == K_N * pen + c_n * 5.0
+    # the damper resists separation too, as long as the pressure stays compressive
+    assert mc_tractions(pen, 0.0, 0.0, K_N, K_T, MU, c_n, -5.0)[0] == K_N * pen - c_n * 5.0
+    # fast separation: the damping would pull, the pressure is clipped at 0, and so is the
+    # Coulomb cap: no tangential traction either
+    p_n, p_t, s = mc_tractions(pen, 1e-5, 0.0, K_N, K_T, MU, c_n, -1e3)
+    assert (p_n, p_t) == (0.0, 0.0) and s == 0.0
 
 
-def test_mc_contact_stick_is_elastic():
+def test_mc_tractions_stick_is_elastic():
     pen = 1e-4
     cap_slip = MU * K_N * pen / K_T
     inc = np.full(100, 0.5 * cap_slip / 100)
-    out, hist = slide(pen, np.concatenate([inc, -inc]))
+    out = slide(pen, np.concatenate([inc, -inc]))
     s = np.cumsum(np.concatenate([inc, -inc]))
+    np.testing.assert_allclose(out[:, 2], s, rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(out[:, 1], -K_T * s, rtol=1e-12, atol=1e-12)
-    assert np.all(out[:, 2] == 0.0)
-    assert abs(hist[MC_HIST_SLIP]) < 1e-15
+    np.testing.assert_allclose(out[:, 3], 0.0, atol=1e-12 * K_T * cap_slip ** 2)
+    assert abs(out[-1, 2]) < 1e-15
 
 
-def test_mc_contact_coulomb_cap_and_slip_dissipation_exact():
+def test_mc_tractions_coulomb_cap_and_slip_dissipation_exact():
     pen = 1e-4
-    p_n = K_N * pen
-    cap = MU * p_n
+    cap = MU * K_N * pen
     cap_slip = cap / K_T
     inc = np.full(1000, 0.01 * cap_slip)
-    out, hist = slide(pen, inc)
+    out = slide(pen, inc)
     assert np.all(np.abs(out[:, 1]) <= cap * (1 + 1e-14))
     sliding = np.abs(out[:, 1]) >= cap * (1 - 1e-14)
     assert sliding[-1] and out[-1, 1] == pytest.approx(-cap, rel=1e-14)
-    assert hist[MC_HIST_SLIP] == pytest.approx(cap_slip, rel=1e-14)
+    assert out[-1, 2] == pytest.approx(cap_slip, rel=1e-14)
     # once sliding, each increment dissipates mu p_n |increment|, exactly
     first = np.argmax(sliding) + 1
-    np.testing.assert_allclose(out[first:, 2], cap * inc[first:], rtol=1e-12)
-    total_slide = inc.sum() - cap_slip
-    assert out[:, 2].sum() == pytest.approx(cap * total_slide, rel=1e-12)
-    # one big increment: the cap holds, the sliding part is dissipated
-    hist = np.zeros(MC_HIST_SIZE)
-    p_n1, p_t, d = mc_contact(pen, 10 * cap_slip, K_N, K_T, MU, 0.0, 0.0, hist)
-    assert p_t == pytest.approx(-cap) and d == pytest.approx(cap * 9 * cap_slip, rel=1e-12)
+    np.testing.assert_allclose(out[first:, 3], cap * inc[first:], rtol=1e-12)
+    assert np.all(out[:, 3] >= -1e-12 * cap * cap_slip)
+    assert out[:, 3].sum() == pytest.approx(cap * (inc.sum() - cap_slip), rel=1e-3)
+    # one big increment: the cap holds, the elastic slip is the cap's
+    p_n, p_t, s = mc_tractions(pen, 0.0, 10 * cap_slip, K_N, K_T, MU, 0.0, 0.0)
+    assert p_t == -cap and s == pytest.approx(cap_slip, rel=1e-15)
     # reversing direction: the traction changes sign through the elastic range
-    out, _ = slide(pen, np.full(300, -0.01 * cap_slip), hist)
+    out = slide(pen, np.full(300, -0.01 * cap_slip), slip=s)
     assert out[-1, 1] == pytest.approx(cap, rel=1e-14)
 
 
-def test_mc_contact_energy_balance_stick_slip_cycle():
+def test_mc_tractions_energy_balance_stick_slip_cycle():
     pen = 1e-4
     cap_slip = MU * K_N * pen / K_T
     u = 3 * cap_slip * np.sin(np.linspace(0.0, 4 * np.pi, 4001))
-    out, hist = slide(pen, np.diff(u))
-    p_t = np.concatenate([[0.0], out[:, 1]])
-    # work done on the contact by the slipping side: -p_t du (trapezoid)
-    work = -np.sum(0.5 * (p_t[1:] + p_t[:-1]) * np.diff(u))
-    stored = 0.5 * K_T * hist[MC_HIST_SLIP] ** 2
-    diss = out[:, 2].sum()
+    out = slide(pen, np.diff(u))
+    # friction dissipation = |sliding part| times the cap, summed over the sliding steps
+    s = np.concatenate([[0.0], out[:, 2]])
+    sliding = np.abs(np.diff(u) - np.diff(s))
+    diss = out[:, 3].sum()
     assert diss > 0.0
-    assert (work - stored - diss) / diss == pytest.approx(0.0, abs=1e-5)
-    assert mc_stored_energy(pen, K_N, K_T, hist) == pytest.approx(stored + 0.5 * K_N * pen ** 2)
+    assert diss == pytest.approx(MU * K_N * pen * sliding.sum(), rel=1e-3)
 
 
-def test_mc_contact_same_without_jit():
+def test_mc_tractions_same_without_jit():
     pen = 1e-4
     cap_slip = MU * K_N * pen / K_T
     inc = np.diff(2 * cap_slip * np.sin(np.linspace(0.0, 3 * np.pi, 200)))
-    jit, _ = slide(pen, inc, c_n=2.0, v_n=1.0)
-    nojit, _ = slide(pen, inc, c_n=2.0, v_n=1.0, fn=mc_contact.py_func)
-    np.testing.assert_allclose(nojit, jit, rtol=1e-14, atol=0.0)
-    hist = np.array([1e-5])
-    assert mc_stored_energy.py_func(pen, K_N, K_T, hist) == mc_stored_energy(pen, K_N, K_T, hist)
+    jit = slide(pen, inc, c_n=2.0, v_close=1.0)
+    nojit = slide(pen, inc, c_n=2.0, v_close=1.0, fn=mc_tractions.py_func)
+    assert np.array_equal(nojit, jit)
+
+
+def test_mc_new_history_is_open():
+    h = mc_new_history(3)
+    assert h.shape == (3, MC_HIST_SIZE)
+    assert np.all(h[:, MC_HIST_SEG] == -1.0) and np.all(h[:, MC_HIST_GAP] == -1.0)
+    assert np.count_nonzero(h) == 6
+
+
+def test_mc_law_params_from_normalised_tables():
+    czm = {"between": ["wall", "wall"], "law": "czm", "k0": 2e6, "p_lim": 500.0,
+           "delta_res": 0.01, "after_break": {"mu": 0.5}}
+    case = hybrid.load_case(rigid_case(
+        bodies=[{"name": "a", "group": "debris", "rectangle": [0.0, 0.0, 1.0, 1.0], "node_spacing": 0.5},
+                {"name": "b", "group": "wall", "rectangle": [2.0, 0.0, 3.0, 1.0], "node_spacing": 0.5}],
+        contacts=[mc("debris", "wall", k_n=3e5, mu=0.2, damping=0.1), czm]))
+    p = mc_law_params(case.contacts)
+    np.testing.assert_array_equal(p["k_n"], [3e5, 2e6])
+    np.testing.assert_array_equal(p["k_t"], [3e5, 2e6])  # k_t defaults to k_n, after-break to k0
+    np.testing.assert_array_equal(p["mu"], [0.2, 0.5])
+    np.testing.assert_array_equal(p["damping"], [0.1, 0.0])
+    assert mc_law_params([])["k_n"].shape == (0,)

@@ -12,7 +12,7 @@ import numpy as np
 
 import hybrid
 from hybrid.integrate import energies
-from hybrid.interface.laws.czm import HIST_D, HIST_D_FATIGUE  # noqa: F401  (re-exported)
+from hybrid.laws.czm import HIST_D, HIST_D_FATIGUE  # noqa: F401  (re-exported)
 
 __all__ = ["MATERIALS", "law", "pair_case", "rotate_case", "rigid_line_case", "body_sums",
            "pair_moment", "InterfaceWork", "bond_gaps", "contact_gaps", "run_steps", "ledger_error", "build"]
@@ -153,8 +153,8 @@ def bond_gaps(scene):
 def contact_gaps(scene):
     """Gap (µm) and tangential force (N/m) of every active Mohr-Coulomb group."""
     st = scene.state.iface
-    m = (st["g_seg"] >= 0) & (st["g_fn"] != 0.0)
-    return st["g_gap"][m], st["g_ft"][m], st["g_fn"][m]
+    m = (st["grp_seg"] >= 0) & (st["grp_fn"] != 0.0)
+    return st["grp_gap"][m], st["grp_ft"][m], st["grp_fn"][m]
 
 
 class InterfaceWork:

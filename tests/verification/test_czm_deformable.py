@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import hybrid.interface.core as core
-from hybrid.interface.laws.czm import HIST_D, HIST_D_FATIGUE
+from hybrid.laws.czm import HIST_D, HIST_D_FATIGUE
 from tests.verification.czm_cases import build, pair_case
 
 SAFETIES = (0.4, 0.2, 0.1, 0.05)

@@ -9,7 +9,7 @@ dt; force-controlled fatigue pulls a free block with a force_table.  Figures are
 import numpy as np
 import pytest
 
-from hybrid.interface.laws.czm import HIST_D
+from hybrid.laws.czm import HIST_D
 from hybrid.runner import load_reactions
 from tests.interface import fatigue_reference as ref
 from tests.verification.czm_cases import build, rigid_line_case

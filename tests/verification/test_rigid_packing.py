@@ -43,7 +43,7 @@ def compact(case, max_time=3.0, rest=1e-7):
     gap_h = (q[1, 1] - 1.0) - 0.0  # piston bottom minus floor top
     L = case["run"]["periodic_x"]
     phi = rig.area[debris].sum() / (L * gap_h)
-    act = s.iface["g_fn"] > 0
+    act = s.iface["grp_fn"] > 0
     pairs = {tuple(sorted(p)) for p in zip(m.interface.pt_body[s.iface["grp_pt"][act]], s.iface["grp_body"][act])}
     dset = set(debris.tolist())
     z = 2 * sum(1 for a, b in pairs if a in dset and b in dset) / len(debris)

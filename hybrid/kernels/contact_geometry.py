@@ -1,0 +1,360 @@
+"""Contact geometry over the candidate groups of the interface.
+
+A *group* is one (boundary point i of body A, body B) pair with its candidate segments of B
+(``candidate_groups``).  Each step the closest segment onto which i projects is the contact
+segment (or, inside a reflex vertex's wedge, the vertex itself), with the point's parameter
+on it, its signed gap and its tributary length (``group_geometry``, ``segment_frame``,
+``tributary``).  The forces on that geometry are in ``hybrid/kernels/contact_forces.py``,
+the bonds' in ``hybrid/kernels/bonds.py``.
+"""
+
+import numpy as np
+from numba import njit
+
+from .detection import min_image
+
+__all__ = ["CORNER_COS", "CLOSEST", "PROJECTING", "CONTACT", "candidate_groups", "segment_frame",
+           "tributary", "group_geometry"]
+
+#: the contact face ends where the other boundary turns by more than 30 degrees
+CORNER_COS = np.cos(np.radians(30.0))
+
+
+@njit(cache=True)
+def candidate_groups(cand_pt, cand_seg, seg, pt_body, out_n):
+    """Split sorted candidates into (point, body) groups.
+
+    Returns
+    -------
+    grp_start : (g + 1,) int64, candidate offsets
+    grp_pt, grp_body : (g,) int64
+    """
+    m = cand_pt.shape[0]
+    start = np.empty(m + 1, np.int64)
+    gpt = np.empty(m, np.int64)
+    gbody = np.empty(m, np.int64)
+    g = 0
+    for c in range(m):
+        i = cand_pt[c]
+        b = pt_body[seg[cand_seg[c], 0]]
+        if g == 0 or i != gpt[g - 1] or b != gbody[g - 1]:
+            start[g] = c
+            gpt[g] = i
+            gbody[g] = b
+            g += 1
+    start[g] = m
+    out_n[0] = g
+    return start[: g + 1].copy(), gpt[:g].copy(), gbody[:g].copy()
+
+
+@njit(cache=True, inline="always")
+def _turns(dot, e2):
+    """True when a segment of squared length e2 turns away from a unit tangent by more
+    than the corner angle (dot < CORNER_COS |e|, without a square root)."""
+    return dot < 0.0 or dot * dot < CORNER_COS * CORNER_COS * e2
+
+
+@njit(cache=True, inline="always")
+def segment_frame(x, seg, i, s, period):
+    """End points, length, unit tangent of segment s, and parameter and signed gap of point i.
+
+    Returns
+    -------
+    a, b : int64; ln : float, µm; tx, ty : float; xi : float; gap : float, µm (> 0 outside,
+    along the outward normal (ty, -tx))
+    """
+    a = seg[s, 0]
+    b = seg[s, 1]
+    dx = min_image(x[b, 0] - x[a, 0], period)
+    dy = x[b, 1] - x[a, 1]
+    ln = np.sqrt(dx * dx + dy * dy)
+    tx = dx / ln
+    ty = dy / ln
+    rx = min_image(x[i, 0] - x[a, 0], period)
+    ry = x[i, 1] - x[a, 1]
+    xi = (rx * tx + ry * ty) / ln
+    gap = rx * ty - ry * tx
+    return a, b, ln, tx, ty, xi, gap
+
+
+#: a half-segment of the node side counts fully when it runs within 20 degrees of the
+#: contact tangent, not at all beyond 40 (a smooth step between: the 30-degree corner rule
+#: made continuous, so that the tributary has a gradient)
+C_LO = np.cos(np.radians(40.0))
+C_HI = np.cos(np.radians(20.0))
+
+
+@njit(cache=True, inline="always")
+def _weight(c):
+    """Smooth step of |cos| from 0 (c <= C_LO) to 1 (c >= C_HI), and its derivative."""
+    z = (c - C_LO) / (C_HI - C_LO)
+    if z <= 0.0:
+        return 0.0, 0.0
+    if z >= 1.0:
+        return 1.0, 0.0
+    return z * z * (3.0 - 2.0 * z), 6.0 * z * (1.0 - z) / (C_HI - C_LO)
+
+
+@njit(cache=True, inline="always")
+def _half(x, i, j, h0, tx, ty, lo_lim, hi_lim, period):
+    """Half of the segment i-j seen along the contact tangent t, clipped to [lo, hi].
+
+    Returns (ex, ey, ne, sg, c, full, proj, free): the segment vector i->j, its length, the
+    sign and the |cos| of its angle to t, its reference half-length h0 clipped, its projected
+    half clipped, and whether the projection is unclipped.
+    """
+    ex = min_image(x[j, 0] - x[i, 0], period)
+    ey = x[j, 1] - x[i, 1]
+    ne = np.sqrt(ex * ex + ey * ey)
+    o = ex * tx + ey * ty
+    sg = 1.0 if o >= 0.0 else -1.0
+    pr = 0.5 * o
+    pc = min(max(pr, lo_lim), hi_lim)
+    full = abs(min(max(sg * h0, lo_lim), hi_lim))
+    return ex, ey, ne, sg, abs(o) / ne, full, abs(pc), pc == pr
+
+
+@njit(cache=True, inline="always")
+def _half_gradient(out, k, g, sg, c, ex, ey, ne, tip, tx, ty):
+    """Add one half-segment's share of grad l: out[k:k+2] (its vector e), out[5:7] (t).
+
+    g = dl/dc of the half, tip = the projection's factor (0 when clipped)."""
+    ux = ex / ne
+    uy = ey / ne
+    o = sg * c
+    out[k] = g * sg * (tx - o * ux) / ne + tip * 0.5 * sg * tx
+    out[k + 1] = g * sg * (ty - o * uy) / ne + tip * 0.5 * sg * ty
+    out[5] += g * sg * ux + tip * 0.5 * sg * ex
+    out[6] += g * sg * uy + tip * 0.5 * sg * ey
+
+
+@njit(cache=True, inline="always")
+def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, clip, out):
+    """Tributary length (µm) of point i on the segment a->b (unit tangent t, length lseg), and
+    its gradient.
+
+    Each half-segment of i counts with its reference length (``seg_half0``: a deformable
+    body's contact keeps its tributary as it strains) times a smooth weight w of its angle to
+    t (1 within 20 degrees, 0 beyond 40): a corner node of a square on a floor gets half a
+    spacing.  A tip, both of whose halves turn away, counts their projections on t (times
+    (1 - w1)(1 - w2)), so that it still pushes.  Lengths are clipped at the ends of the
+    contact face where the other boundary turns by more than 30 degrees (so that a face of
+    length L carries exactly L whatever the two spacings).
+
+    ``clip`` False: no face-end clipping (a vertex contact has no face).
+
+    ``out`` (7,) receives l, then the derivatives of l with respect to the vector of the
+    half before i (i -> seg_of_b[i]'s start) and after i (i -> seg_of_a[i]'s end), and with
+    respect to the tangent t.  The contact force adds -0.5 k_n pen^2 grad l, so that it is
+    the exact gradient of 0.5 k_n l pen^2 when the bodies turn.
+    """
+    lo_lim = -np.inf
+    hi_lim = np.inf
+    sp_m = seg_of_b[a] if clip else -1
+    if sp_m >= 0:
+        pm = seg[sp_m, 0]
+        ex = min_image(x[a, 0] - x[pm, 0], period)
+        ey = x[a, 1] - x[pm, 1]
+        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
+            lo_lim = -xi * lseg
+    sn_m = seg_of_a[b] if clip else -1
+    if sn_m >= 0:
+        qm = seg[sn_m, 1]
+        ex = min_image(x[qm, 0] - x[b, 0], period)
+        ey = x[qm, 1] - x[b, 1]
+        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
+            hi_lim = (1.0 - xi) * lseg
+    for k in range(7):
+        out[k] = 0.0
+    sp = seg_of_b[i]
+    sn = seg_of_a[i]
+    e1x = e1y = n1 = s1 = c1 = f1 = p1 = w1 = d1 = 0.0
+    e2x = e2y = n2 = s2 = c2 = f2 = p2 = w2 = d2 = 0.0
+    u1 = u2 = False
+    if sp >= 0:
+        e1x, e1y, n1, s1, c1, f1, p1, u1 = _half(x, i, seg[sp, 0], seg_half0[sp], tx, ty, lo_lim, hi_lim, period)
+        w1, d1 = _weight(c1)
+    if sn >= 0:
+        e2x, e2y, n2, s2, c2, f2, p2, u2 = _half(x, i, seg[sn, 1], seg_half0[sn], tx, ty, lo_lim, hi_lim, period)
+        w2, d2 = _weight(c2)
+    tip = (1.0 - w1) * (1.0 - w2)
+    out[0] = f1 * w1 + f2 * w2 + tip * (p1 + p2)
+    # dl/dc of each half, then the chain to the half's vector e and to t:
+    # c = sg (e . t) / |e|: dc/de = sg (t - c sg u) / |e|, dc/dt = sg u;
+    # p = 0.5 sg (e . t) (unclipped): dp/de = 0.5 sg t, dp/dt = 0.5 sg e
+    g1 = (f1 - (1.0 - w2) * (p1 + p2)) * d1
+    g2 = (f2 - (1.0 - w1) * (p1 + p2)) * d2
+    if sp >= 0:
+        _half_gradient(out, 1, g1, s1, c1, e1x, e1y, n1, tip if u1 else 0.0, tx, ty)
+    if sn >= 0:
+        _half_gradient(out, 3, g2, s2, c2, e2x, e2y, n2, tip if u2 else 0.0, tx, ty)
+    return out[0]
+
+
+@njit(cache=True, inline="always")
+def _has_gradient(out):
+    for k in range(1, 7):
+        if out[k] != 0.0:
+            return True
+    return False
+
+
+#: group_geometry modes
+CLOSEST, PROJECTING, CONTACT = 0, 1, 2
+
+
+@njit(cache=True)
+def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg,
+                   period, mode, grp_seg, grp_xi, grp_gap, grp_len, grp_n, grp_vtx, grp_grad):
+    """Contact geometry of every group: closest segment, parameter, gap, tributary length.
+
+    Parameters
+    ----------
+    pt_weight : (n,) float, the body's consistent tributary length of a point divided by the
+        half-sum of its adjacent segments (1 but for P2 elements: 2/3 at corners, 4/3 mid-side)
+    seg_half0 : (s,) float, half the length of each segment at set-up (µm)
+    mode : int
+        ``PROJECTING`` (bonds): only segments onto which the point projects (0 <= xi <= 1)
+        qualify, the closest of them by distance to its line; a group without one gets
+        ``grp_seg = -1``.  ``CONTACT``: the same, but a point whose closest boundary feature
+        is a vertex lies inside the other body only if it is behind the lines of both
+        segments at that vertex; otherwise it is outside and the group is open.  (Behind the
+        line of a segment it projects onto is not inside: near a sharp tip the band behind
+        one side reaches beyond the other.)  ``CLOSEST`` (time-step estimate): the closest
+        segment by distance.
+    grp_seg : (g,) int64, out
+    grp_xi, grp_gap, grp_len : (g,) float, out: parameter on the segment, signed gap (µm, < 0
+        penetration), tributary length of the point projected on the segment (µm)
+    grp_n : (g, 2) float, out: outward unit normal of the segment
+    grp_vtx : (g,) bool, out: the contact is with a vertex (the end of grp_seg at grp_xi = 0 or 1)
+    grp_grad : (g,) bool, out: the tributary length has a non-zero gradient (the force kernel
+        then adds its couples).  In ``CONTACT`` mode the tributary is computed only for
+        groups in contact (gap < 0; 0 for the others).
+    """
+    ng = grp_pt.shape[0]
+    scratch = np.empty(7)
+    for g in range(ng):
+        i = grp_pt[g]
+        grp_vtx[g] = False
+        grp_grad[g] = False
+        best = -1
+        bd = np.inf
+        bxi = 0.0
+        cbest = -1
+        cbd = np.inf
+        cxi = 0.0
+        bscore = -2.0
+        tix = 0.0
+        tiy = 0.0
+        if mode == PROJECTING and seg_of_a[i] >= 0 and seg_of_b[i] >= 0:
+            # the point's own boundary direction: a bond is made with the segment that faces
+            # it (the most anti-parallel of those at the same distance), not with the side of
+            # a grain whose corner it shares
+            tix = min_image(x[seg[seg_of_a[i], 1], 0] - x[seg[seg_of_b[i], 0], 0], period)
+            tiy = x[seg[seg_of_a[i], 1], 1] - x[seg[seg_of_b[i], 0], 1]
+            tl = np.sqrt(tix * tix + tiy * tiy)
+            if tl > 0.0:
+                tix /= tl
+                tiy /= tl
+        for c in range(grp_start[g], grp_start[g + 1]):
+            s = cand_seg[c]
+            a = seg[s, 0]
+            b = seg[s, 1]
+            dx = min_image(x[b, 0] - x[a, 0], period)
+            dy = x[b, 1] - x[a, 1]
+            rx = min_image(x[i, 0] - x[a, 0], period)
+            ry = x[i, 1] - x[a, 1]
+            l2 = dx * dx + dy * dy
+            xi = (rx * dx + ry * dy) / l2
+            # squared distances: no square root per candidate
+            if mode != PROJECTING:
+                xc = min(max(xi, 0.0), 1.0)
+                ex = rx - xc * dx
+                ey = ry - xc * dy
+                d2c = ex * ex + ey * ey
+                if d2c < cbd:
+                    cbd = d2c
+                    cbest = s
+                    cxi = xi
+                if mode == CLOSEST:
+                    continue
+            if xi < 0.0 or xi > 1.0:
+                continue
+            cr = rx * dy - ry * dx
+            d2 = cr * cr / l2
+            if mode == PROJECTING:
+                # ties (a point at a vertex shared by two segments, 1e-5 of a segment):
+                # the segment that faces the point
+                score = -(tix * dx + tiy * dy) / np.sqrt(l2)
+                tie = 1e-10 * l2
+                closer = d2 < bd - tie
+                if closer or (d2 <= bd + tie and score > bscore + 1e-6):
+                    bd = d2 if closer else min(bd, d2)
+                    best = s
+                    bxi = xi
+                    bscore = score
+            elif d2 < bd:
+                bd = d2
+                best = s
+                bxi = xi
+        if mode == CLOSEST:
+            best = cbest
+            bxi = cxi
+        elif mode == CONTACT and cbest >= 0 and (cxi < 0.0 or cxi > 1.0):
+            # the closest boundary feature is a vertex V.  Near a reflex vertex a point of
+            # the outside always projects onto one of its two segments, and near a convex
+            # one a point of the inside does: so the point is inside exactly when V is reflex
+            # (the boundary turns right there, the Fourier debris are not convex), or, on a
+            # straight run where round-off makes V the closest, behind the face.  The
+            # contact is then with V itself (normal from the point to V, gap minus the
+            # distance), recorded on the segment that ends at V (a deterministic choice:
+            # both segments are at the same distance), with no face-end clipping of the
+            # tributary.  At a convex vertex the point is outside, whatever a longer band
+            # behind one side says.
+            vtx = seg[cbest, 1] if cxi > 1.0 else seg[cbest, 0]
+            s_in = seg_of_b[vtx]
+            s_out = seg_of_a[vtx]
+            best = -1
+            if s_in >= 0 and s_out >= 0 and cbd > 0.0:
+                a = seg[s_in, 0]
+                q = seg[s_out, 1]
+                ax = min_image(x[vtx, 0] - x[a, 0], period)
+                ay = x[vtx, 1] - x[a, 1]
+                bx = min_image(x[q, 0] - x[vtx, 0], period)
+                by = x[q, 1] - x[vtx, 1]
+                # pseudo-normal test: behind the sum of the two segments' outward normals (the
+                # normal cone of a convex vertex points out, of a reflex one in; on a straight
+                # run of segments it is the face's own normal)
+                la = np.sqrt(ax * ax + ay * ay)
+                lb = np.sqrt(bx * bx + by * by)
+                px = min_image(x[i, 0] - x[vtx, 0], period)
+                py = x[i, 1] - x[vtx, 1]
+                if px * (ay / la + by / lb) - py * (ax / la + bx / lb) < 0.0:
+                    dist = np.sqrt(cbd)
+                    nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
+                    ny = (x[vtx, 1] - x[i, 1]) / dist
+                    grp_seg[g] = s_in
+                    grp_vtx[g] = True
+                    grp_n[g, 0] = nx
+                    grp_n[g, 1] = ny
+                    grp_xi[g] = 1.0
+                    grp_gap[g] = -dist
+                    grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, vtx, -ny, nx,
+                                                        1.0, la, period, False, scratch)
+                    grp_grad[g] = _has_gradient(scratch)
+                    continue
+        grp_seg[g] = best
+        if best < 0:
+            grp_gap[g] = np.inf
+            continue
+        a, b, ln, tx, ty, _, gap = segment_frame(x, seg, i, best, period)
+        grp_n[g, 0] = ty
+        grp_n[g, 1] = -tx
+        grp_xi[g] = bxi
+        grp_gap[g] = gap
+        if mode == CONTACT and gap >= 0.0:
+            grp_len[g] = 0.0
+            continue
+        grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
+                                            True, scratch)
+        grp_grad[g] = _has_gradient(scratch)
