@@ -50,8 +50,8 @@ def hertz_case(h, E=2110.0, nu=0.3, R=10.0, a_target=1.0, width=16.0, depth=8.0,
 def contact_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
     """Half-width and peak pressure of the contact from the interface's per-group forces.
 
-    The normal force of each contact group ``g_fn`` (N/m) acts at its boundary point
-    ``x[grp_pt]``, x measured from the cylinder's axis, with the tributary length ``g_len``
+    The normal force of each contact group ``grp_fn`` (N/m) acts at its boundary point
+    ``x[grp_pt]``, x measured from the cylinder's axis, with the tributary length ``grp_len``
     (projected on the facet); :func:`hybrid.verify.hertz.hertz_measure` compares them with
     Hertz.
 
@@ -64,12 +64,12 @@ def contact_measure(scene, E=2110.0, nu=0.3, R=10.0, P=None):
     lo = mf.point_offset
     if not np.all((si["grp_pt"] >= lo) & (si["grp_pt"] < lo + mf.n_boundary)):
         raise ValueError("the block's boundary points must be the node side of the contact")
-    fn = si["g_fn"]
+    fn = si["grp_fn"]
     on = fn > 0
     x = si["x"][si["grp_pt"][on], 0]
     rigid = scene.model.component("rigid")
     xc = scene.state.comp[scene.model.components.index(rigid)]["q"][0, 0]
-    return hertz_measure(fn[on], x - xc, si["g_len"][on], E, nu, R, P)
+    return hertz_measure(fn[on], x - xc, si["grp_len"][on], E, nu, R, P)
 
 
 def hertz(h, **kw):
