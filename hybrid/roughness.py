@@ -8,11 +8,67 @@ above that x (z points out of the matrix, toward the debris: protruding grains a
 
 import numpy as np
 
-__all__ = ["profile", "moments"]
+__all__ = ["envelope", "profile", "moments"]
+
+
+def envelope(a, b, period, step, side="bottom", centred=False):
+    """Envelope of the segments ``a -> b``, periodic in x, sampled every ``step`` or less.
+
+    Parameters
+    ----------
+    a, b : (s, 2) float, µm
+        End points of the segments; x may lie outside ``[0, period)`` (folded modulo the
+        period), a segment is not cut at the period (``b`` minimum-imaged relative to ``a``).
+    period : float, µm
+    step : float, µm
+        Largest sampling step.
+    side : {"bottom", "top"}
+        ``"bottom"``: ``z = -min y`` (lower envelope, outward for a body above its surface);
+        ``"top"``: ``z = max y`` (upper envelope).
+    centred : bool
+        Samples at ``k dx`` (False) or at the bin centres ``(k + 1/2) dx`` (True), with
+        ``dx = period / m``, ``m = ceil(period / step)``.
+
+    Returns
+    -------
+    x : (m,) float, µm
+    z : (m,) float, µm, NaN where no segment covers x (vertical segments cover nothing:
+        their end points belong to the neighbouring segments)
+    """
+    if side not in ("bottom", "top"):
+        raise ValueError(f"side must be 'bottom' or 'top', not {side!r}")
+    L = float(period)
+    m = int(np.ceil(L / step - 1e-12))
+    dx = L / m
+    s = 0.5 if centred else 0.0
+    x = (np.arange(m) + s) * dx
+    lo = np.minimum(a[:, 0], b[:, 0])
+    hi = np.maximum(a[:, 0], b[:, 0])
+    k0 = np.ceil(lo / dx - s - 1e-12).astype(np.int64)
+    k1 = np.floor(hi / dx - s + 1e-12).astype(np.int64)
+    cnt = np.maximum(k1 - k0 + 1, 0)
+    cnt[hi - lo <= 0] = 0
+    edge = np.repeat(np.arange(len(a)), cnt)
+    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+    k = k0[edge] + (np.arange(cnt.sum()) - first)
+    xs = np.clip((k + s) * dx, lo[edge], hi[edge])
+    t = (xs - a[edge, 0]) / (b[edge, 0] - a[edge, 0])
+    y = a[edge, 1] + t * (b[edge, 1] - a[edge, 1])
+    idx = np.mod(k, m)
+    if side == "bottom":
+        env = np.full(m, np.inf)
+        np.minimum.at(env, idx, y)
+        z = -env
+    else:
+        env = np.full(m, -np.inf)
+        np.maximum.at(env, idx, y)
+        z = env
+    z[~np.isfinite(z)] = np.nan
+    return x, z
 
 
 def profile(polygons, x_period, step, side="bottom"):
-    """Periodic surface profile of ``polygons``, sampled every ``step`` or less.
+    """Periodic surface profile of ``polygons``: :func:`envelope` of their edges, from x = 0.
 
     Parameters
     ----------
@@ -38,35 +94,12 @@ def profile(polygons, x_period, step, side="bottom"):
     """
     if side not in ("bottom", "top"):
         raise ValueError(f"side must be 'bottom' or 'top', not {side!r}")
-    L = float(x_period)
-    m = int(np.ceil(L / step - 1e-12))
-    dx = L / m
-    x = np.arange(m) * dx
     a = np.concatenate([np.asarray(p, float) for p in polygons])
     b = np.concatenate([np.roll(np.asarray(p, float), -1, axis=0) for p in polygons])
-    lo = np.minimum(a[:, 0], b[:, 0])
-    hi = np.maximum(a[:, 0], b[:, 0])
-    k0 = np.ceil(lo / dx - 1e-12).astype(np.int64)
-    k1 = np.floor(hi / dx + 1e-12).astype(np.int64)
-    cnt = np.maximum(k1 - k0 + 1, 0)
-    cnt[hi - lo <= 0] = 0  # vertical edges: their end points belong to the neighbouring edges
-    edge = np.repeat(np.arange(len(a)), cnt)
-    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-    k = k0[edge] + (np.arange(cnt.sum()) - first)
-    xs = np.clip(k * dx, lo[edge], hi[edge])
-    t = (xs - a[edge, 0]) / (b[edge, 0] - a[edge, 0])
-    y = a[edge, 1] + t * (b[edge, 1] - a[edge, 1])
-    idx = np.mod(k, m)
-    if side == "bottom":
-        env = np.full(m, np.inf)
-        np.minimum.at(env, idx, y)
-        z = -env
-    else:
-        env = np.full(m, -np.inf)
-        np.maximum.at(env, idx, y)
-        z = env
-    if not np.all(np.isfinite(z)):
-        raise ValueError(f"{int(np.sum(~np.isfinite(z)))} sample(s) of x are covered by no polygon")
+    x, z = envelope(a, b, x_period, step, side)
+    hole = np.isnan(z)
+    if hole.any():
+        raise ValueError(f"{int(np.sum(hole))} sample(s) of x are covered by no polygon")
     return x, z
 
 
