@@ -10,6 +10,8 @@ the mid-side nodes of the edges 0-1, 1-2, 2-0).
 
 import numpy as np
 
+from hybrid.geometry import min_image
+
 __all__ = ["group_cells", "linear_cells", "unwrap_cells", "orient_ccw", "CELL_TYPES"]
 
 #: nodes per cell of each cell type a result file may hold
@@ -61,11 +63,9 @@ def unwrap_cells(x, cells, period):
     -------
     (C, k, 2) float, µm
     """
-    from hybrid.interface.core import min_image_np  # the readers' import, not the components'
-
     p = x[cells].copy()
     if period:
-        p[:, 1:, 0] = p[:, :1, 0] + min_image_np(p[:, 1:, 0] - p[:, :1, 0], float(period))
+        p[:, 1:, 0] = p[:, :1, 0] + min_image(p[:, 1:, 0] - p[:, :1, 0], float(period))
     return p
 
 

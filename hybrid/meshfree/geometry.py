@@ -7,6 +7,8 @@ runs inside a time step).
 import numpy as np
 from scipy.spatial import Delaunay
 
+from hybrid.geometry import points_in_polygon, polygon_area
+
 __all__ = [
     "shape_polygon",
     "contour_nodes",
@@ -68,8 +70,7 @@ def shape_polygon(shape):
         v = c + float(shape["radius"]) * np.column_stack([np.cos(a), np.sin(a)])
     else:
         raise ValueError(f"unknown shape kind {kind!r}")
-    area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
-    if area2 < 0:
+    if polygon_area(v) < 0:
         v = v[::-1].copy()
     return np.ascontiguousarray(v)
 
@@ -102,21 +103,6 @@ def _segment_distance(p, a, b):
         q = a[k] + t[:, None] * d[k]
         best = np.minimum(best, np.hypot(p[:, 0] - q[:, 0], p[:, 1] - q[:, 1]))
     return best
-
-
-def _inside(p, vertices):
-    """Even-odd point-in-polygon test: (n,) bool."""
-    x, y = p[:, 0], p[:, 1]
-    inside = np.zeros(len(p), dtype=bool)
-    n = len(vertices)
-    for k in range(n):
-        x1, y1 = vertices[k]
-        x2, y2 = vertices[(k + 1) % n]
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xi)
-    return inside
 
 
 def interior_nodes(vertices, spacing, coarsening=1.0, period=None):
@@ -152,7 +138,7 @@ def interior_nodes(vertices, spacing, coarsening=1.0, period=None):
     if period is not None:
         tol = 1e-9 * spacing  # the left end's nodes are contour nodes, the right end's images
         p = p[(p[:, 0] > lo[0] + tol) & (p[:, 0] < lo[0] + period - tol)]
-    p = p[_inside(p, vertices)]
+    p = p[points_in_polygon(p, vertices)]
     a, b = vertices, np.roll(vertices, -1, axis=0)
     if period is not None:  # the seam edges are not boundaries
         keep = ~(
@@ -234,12 +220,12 @@ def triangulate(nodes, vertices, period=None):
     c = pts[t].mean(axis=1)
     x0 = vertices[:, 0].min()
     if period is None:
-        keep = _inside(c, vertices)
+        keep = points_in_polygon(c, vertices)
     else:
         keep = (c[:, 0] >= x0) & (c[:, 0] < x0 + period)
         cy = c.copy()
         cy[:, 0] = np.clip(cy[:, 0], x0 + 1e-9 * period, x0 + period * (1 - 1e-9))
-        keep &= _inside(cy, vertices)
+        keep &= points_in_polygon(cy, vertices)
     t = t[keep]
     # drop slivers of zero area (co-linear boundary nodes)
     p0, p1, p2 = pts[t[:, 0]], pts[t[:, 1]], pts[t[:, 2]]

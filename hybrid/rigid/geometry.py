@@ -1,65 +1,22 @@
-"""Polygon geometry for rigid bodies: exact mass properties and boundary points.
+"""Polygon geometry for rigid bodies: case shapes, boundary points, overlap, triangles.
 
 All functions are pure and work on ``(n, 2)`` float arrays of counter-clockwise vertices (µm).
+Area, mass properties and the point-in-polygon test are those of `hybrid/geometry.py`.
 """
 
 import numpy as np
 
+from hybrid.geometry import points_in_polygon, polygon_area
+# hybrid/rigid/component.py reads the mass properties through this module
+from hybrid.geometry import polygon_mass_properties  # noqa: F401
+
 __all__ = [
-    "polygon_area",
-    "polygon_mass_properties",
     "shape_polygon",
     "sample_contour",
     "sample_chain",
-    "polygon_is_simple",
     "polygons_overlap",
     "triangulate_polygon",
 ]
-
-
-def polygon_area(v):
-    """Signed area of a polygon (positive when counter-clockwise).
-
-    Parameters
-    ----------
-    v : (n, 2) float, µm
-
-    Returns
-    -------
-    float, µm^2
-    """
-    x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-
-
-def polygon_mass_properties(v):
-    """Exact area, centroid and polar second moment about the centroid of a polygon.
-
-    Parameters
-    ----------
-    v : (n, 2) float, µm, counter-clockwise
-
-    Returns
-    -------
-    area : float, µm^2
-    centroid : (2,) float, µm
-    j_c : float, µm^4
-        Polar second moment of area about the centroid; the moment of inertia per unit
-        thickness is ``density * j_c``.
-    """
-    v = np.asarray(v, dtype=float)
-    # shift to a local origin first: the formulas lose digits far from the origin
-    o = v.mean(axis=0)
-    p = v - o
-    x0, y0 = p[:, 0], p[:, 1]
-    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    cross = x0 * y1 - x1 * y0
-    area = 0.5 * cross.sum()
-    cx = ((x0 + x1) * cross).sum() / (6.0 * area)
-    cy = ((y0 + y1) * cross).sum() / (6.0 * area)
-    j_o = (cross * (x0 * x0 + x0 * x1 + x1 * x1 + y0 * y0 + y0 * y1 + y1 * y1)).sum() / 12.0
-    j_c = j_o - area * (cx * cx + cy * cy)
-    return float(area), np.array([cx, cy]) + o, float(j_c)
 
 
 def shape_polygon(shape):
@@ -123,21 +80,6 @@ def sample_contour(v, spacing):
     m = len(pts)
     seg = np.column_stack([np.arange(m), (np.arange(m) + 1) % m]).astype(np.int64)
     return pts, seg
-
-
-def polygon_is_simple(v):
-    """True when no two non-adjacent edges of the polygon intersect."""
-    v = np.asarray(v, float)
-    n = len(v)
-    a = v
-    b = np.roll(v, -1, axis=0)
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue
-            if _segments_cross(a[i], b[i], a[j], b[j]):
-                return False
-    return True
 
 
 def _orient(p, q, r):
@@ -220,16 +162,10 @@ def triangulate_polygon(v):
 
 def _depth_inside(p, v):
     """Distance of p to the boundary of polygon v when p is strictly inside, else 0."""
-    x, y = p
-    a = v
-    b = np.roll(v, -1, axis=0)
-    crosses = ((a[:, 1] > y) != (b[:, 1] > y))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xi = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    inside = np.count_nonzero(crosses & (x < xi)) % 2 == 1
-    if not inside:
+    if not points_in_polygon(p, v)[0]:
         return 0.0
-    d = b - a
+    a = v
+    d = np.roll(v, -1, axis=0) - a
     L2 = np.einsum("ij,ij->i", d, d)
     t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
     c = a + t[:, None] * d

@@ -6,7 +6,8 @@ import pytest
 
 import hybrid
 from hybrid.io.cells import linear_cells, unwrap_cells
-from hybrid.rigid.geometry import polygon_area, polygon_mass_properties, triangulate_polygon
+from hybrid.geometry import polygon_area, polygon_mass_properties
+from hybrid.rigid.geometry import triangulate_polygon
 from tests.io.cases import deformable_case
 
 
