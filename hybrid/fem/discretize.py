@@ -10,14 +10,9 @@ import scipy.sparse as sp
 
 from hybrid.errors import CaseError
 
-__all__ = ["discretize_body", "lame_plane_strain", "periodic_map", "ELEMENTS"]
+__all__ = ["discretize_body", "periodic_map", "ELEMENTS"]
 
 ELEMENTS = ("P1", "P2", "Q1")
-
-
-def lame_plane_strain(E, nu):
-    """Lamé parameters ``(lam, mu)`` in MPa (plane strain uses the 3D values)."""
-    return E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
 
 
 def _skfem_parts(points, cells, element):
@@ -89,7 +84,7 @@ def discretize_body(points, cells, element, material, periodic=None, table=None)
     ``mesh``.
     """
     skfem, mesh, elem = _skfem_parts(points, cells, element)
-    from skfem.models.elasticity import linear_elasticity
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
 
     vb = skfem.Basis(mesh, skfem.ElementVector(elem))
     p = 2 if element == "P2" else 1
@@ -97,7 +92,7 @@ def discretize_body(points, cells, element, material, periodic=None, table=None)
     # (Q1: 2x2 Gauss); mass at order 2p
     sb = skfem.Basis(mesh, elem, intorder=max(2 * (p - 1), 2))
     mb = skfem.Basis(mesh, elem, intorder=2 * p)
-    lam, mu = lame_plane_strain(material["E"], material["nu"])
+    lam, mu = lame_parameters(material["E"], material["nu"])  # plane strain: the 3D values
     K = skfem.asm(linear_elasticity(lam, mu), vb).tocsr()
     doflocs = sb.doflocs.T.copy()
     n_full = len(doflocs)
