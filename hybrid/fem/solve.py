@@ -74,11 +74,11 @@ def relax(comp, st, dt=None, damping=None, tol=1e-12, max_steps=200000, check=50
         f_ref = f_ref if f_ref > 0 else 1.0
     try:
         for k in range(1, max_steps + 1):
-            comp.kick(st, 0.5 * dt)
+            comp.kick(st, 0.5 * dt, t)
             comp.drift(st, dt, t)
             t += dt
             comp.compute_forces(st, t)
-            comp.kick(st, 0.5 * dt)
+            comp.kick(st, 0.5 * dt, t)
             if k % check == 0:
                 # residual without damping force: static equilibrium
                 r = st["node_f"] + comp.node_mass[:, None] * comp.node_damping[:, None] * st["node_v"]
