@@ -6,7 +6,7 @@
 ``write`` runs each cut (a shipped case with a shorter duration, the same everything else)
 into ``DIR/NAME.h5``; ``compare`` runs them again into a temporary folder and compares every
 group, dataset and attribute with ``tests/helpers.py::assert_same_results`` (the run's wall
-time excepted).  The cuts cover the three components, bonds that are damaged and break,
+time excepted, and what ``--ignore`` names).  The cuts cover the three components, bonds that are damaged and break,
 grains that are ejected, Mohr-Coulomb contacts with damping, and the paper scene's first
 steps.  To make a baseline of an older commit, run ``write`` from a worktree of it
 (``git worktree add /tmp/base COMMIT``, then ``PYTHONPATH=/tmp/base python
@@ -61,6 +61,9 @@ def main(argv=None):
     p.add_argument("mode", choices=("write", "compare"))
     p.add_argument("dir")
     p.add_argument("--only", nargs="*", choices=sorted(CUTS), default=None)
+    p.add_argument("--ignore", nargs="*", default=[], metavar="NAME",
+                   help="absolute names not compared besides /stats/wall_time_s, e.g. /case "
+                        "(the stored case text) against a baseline written by another TOML writer")
     a = p.parse_args(argv)
     import hybrid
 
@@ -80,7 +83,8 @@ def main(argv=None):
             out = os.path.join(tmp, f"{n}.h5")
             _run(n, out)
             try:
-                assert_same_results(os.path.join(a.dir, f"{n}.h5"), out)
+                assert_same_results(os.path.join(a.dir, f"{n}.h5"), out,
+                                    ignore=("/stats/wall_time_s", *a.ignore))
                 print(f"{n}: same bits")
             except AssertionError as e:
                 bad += 1
