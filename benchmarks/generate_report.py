@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from hybrid.case.check import Where
 from hybrid.generate import validate_generator
 from hybrid.generate import voronoi_matrix as vm
 from hybrid.generate.metrics import bonded_fraction, equivalent_diameters
@@ -24,7 +25,7 @@ L = 200.0
 
 def sample(seed, **keys):
     t = validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
-                            "y": [0.0, 20.0], **keys}, {"table": "generators[0]"})
+                            "y": [0.0, 20.0], **keys}, Where(None, "generators[0]"))
     t0 = time.perf_counter()
     polys, info = vm.generate(t, {"periodic_x": L, "seed": seed}, np.random.default_rng(seed))
     info["seconds"] = time.perf_counter() - t0

@@ -9,6 +9,7 @@ import types
 import pytest
 
 from hybrid.case import Case, load_case
+from hybrid.case.check import Where
 from hybrid.errors import CaseError
 
 MINIMAL_TOML = """
@@ -156,7 +157,7 @@ def test_case_full_normalised():
     from hybrid.generate import validate_generator
 
     gen = validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
-                              "y": [0.0, 8.0]}, {"file": "<dict>", "table": "generators[0]"})
+                              "y": [0.0, 8.0]}, Where("<dict>", "generators[0]"))
     gen["options"] = dict(grain["options"], support_nodes=8, coarsening=1.0)
     assert case.generators == [gen]
     assert case.wear == {"group": "grains", "eject_distance": "half-size"}
@@ -194,13 +195,13 @@ def test_case_generator_validator_called(monkeypatch):
     case = load_case(full_case())
     assert calls == [({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
                        "y": [0.0, 8.0]},
-                      {"file": "<dict>", "table": "generators[0]"})]
+                      Where("<dict>", "generators[0]"))]
     assert case.generators[0]["count"] == 3
 
 
 def test_case_generator_error_names_file(monkeypatch, tmp_path):
     def validate_generator(table, where):
-        raise CaseError("must be > 0", None, where["table"], "count", -1)
+        raise CaseError("must be > 0", None, where.table, "count", -1)
 
     fake = types.ModuleType("hybrid.generate")
     fake.validate_generator = validate_generator

@@ -703,8 +703,8 @@ REGRESSIONS = [
     # generators: numbers too large for a float (OverflowError in math.isfinite)
     ([(("generators", 0, "min_edge"), 10**400)], ["[generators[0]]", "min_edge"]),
     ([(("generators", 1, "x"), [0, 10**400])], ["[generators[1]]", "x"]),
-    ([(("generators", 1, "size", "cv"), 10**400)], ["[generators[1]]", "size.cv"]),
-    ([(("generators", 1, "size", "cv"), 1e308)], ["[generators[1]]", "size"]),
+    ([(("generators", 1, "size", "cv"), 10**400)], ["[generators[1].size]", "cv"]),
+    ([(("generators", 1, "size", "cv"), 1e308)], ["[generators[1].size]", "grain area"]),
     # a required interval given as None (dict input): TypeError
     ([(("generators", 0, "y"), None)], ["[generators[0]]", "y"]),
     # grains beyond count, or of sizes whose squares overflow or vanish: OverflowError,
@@ -717,9 +717,9 @@ REGRESSIONS = [
     ([(("run", "periodic_x"), DELETE), (("generators", 0, "x"), [0.0, 12.0]),
       (("generators", 1, "x"), [0.0, 1e-6])], ["[generators[1]]", "x", "wide"]),
     ([(("generators", 0, "size", "value"), 1e-300), (("generators", 0, "min_edge"), DELETE)],
-     ["[generators[0]]", "size"]),
-    ([(("generators", 1, "size", "median"), 1e-300)], ["[generators[1]]", "size"]),
-    ([(("generators", 1, "size", "median"), 1e308)], ["[generators[1]]", "size"]),
+     ["[generators[0].size]", "grain area"]),
+    ([(("generators", 1, "size", "median"), 1e-300)], ["[generators[1].size]", "grain area"]),
+    ([(("generators", 1, "size", "median"), 1e308)], ["[generators[1].size]", "grain area"]),
     ([(("generators", 1, "size", "median"), 0.01)], ["[generators[1]]", "size", "grains"]),
     ([(("generators", 1, "node_spacing"), 1e-300)], ["[generators[1]]", "node_spacing"]),
     # contour points or seed moves beyond any use: a huge allocation, a hang

@@ -6,6 +6,7 @@ never numbers; integers are accepted where a float is asked; NaN and infinities 
 Used by :mod:`hybrid.case.load`, :mod:`hybrid.case.loads` and the generators.
 """
 
+import dataclasses
 import difflib
 import math
 import numbers
@@ -25,12 +26,14 @@ __all__ = [
     "get_choice",
     "get_name",
     "get_vec2",
+    "get_interval",
     "as_real",
     "as_real_or_free",
     "check_polygon",
     "node_estimate",
     "x_extent",
     "check_extent",
+    "about",
     "LARGE",
     "LENGTH_MAX",
 ]
@@ -47,20 +50,22 @@ LENGTH_MAX = 1e9
 EDGE_MIN = 1e-6
 
 
+@dataclasses.dataclass(frozen=True)
 class Where:
     """The place a value is read from: the case file and the table inside it.
 
     Parameters
     ----------
-    file : str
-        Path of the case file, or ``"<dict>"``.
+    file : str or None
+        Path of the case file, or ``"<dict>"``; None when not known (an error raised while
+        generating a sample: :func:`hybrid.case.load_case` adds the file).
     table : str
-        Table name, e.g. ``"bodies[2]"`` or ``"contacts[0].after_break"``.
+        Table name, e.g. ``"bodies[2]"``, ``"contacts[0].after_break"``,
+        ``"generators[1].size"``.
     """
 
-    def __init__(self, file, table=None):
-        self.file = file
-        self.table = table
+    file: str | None
+    table: str | None = None
 
     def sub(self, name):
         """The place of a sub-table ``name`` of this table."""
@@ -211,8 +216,9 @@ def get_name(where, table, key, what="name"):
     return value
 
 
-def get_vec2(where, table, key, default=MISSING, free=False):
-    """Read a pair ``[a, b]`` of floats (or ``None`` for ``"free"`` when ``free``)."""
+def get_vec2(where, table, key, default=MISSING, free=False, **bounds):
+    """Read a pair ``[a, b]`` of floats (or ``None`` for ``"free"`` when ``free``), each
+    within ``bounds`` (``gt``, ``ge``, ``lt``, ``le`` as for :func:`as_real`)."""
     if key not in table:
         if default is MISSING:
             where.fail("required key is missing", key)
@@ -220,8 +226,36 @@ def get_vec2(where, table, key, default=MISSING, free=False):
     value = table[key]
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         where.fail("must be a list of 2 numbers" + (' (or "free")' if free else ""), key, value)
-    conv = as_real_or_free if free else as_real
-    return tuple(conv(where, key, v) for v in value)
+    if free:
+        return tuple(as_real_or_free(where, key, v) for v in value)
+    return tuple(as_real(where, key, v, **bounds) for v in value)
+
+
+def get_interval(where, table, key, default=MISSING):
+    """Read an interval ``[low, high]`` (µm), ``low < high``, within ±LENGTH_MAX.
+
+    Returns a list ``[low, high]`` of floats, or ``default`` when absent (a dict case may
+    give ``None`` for an optional interval: the same as absent).
+    """
+    if key not in table or (table[key] is None and default is None):
+        if default is MISSING:
+            where.fail("required key is missing", key)
+        return default
+    value = table[key]
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        where.fail("must be two numbers [low, high] (µm)", key, value)
+    lo, hi = (as_real(where, key, v) for v in value)
+    if not hi > lo:
+        where.fail("must have low < high", key, value)
+    if not max(abs(lo), abs(hi)) <= LENGTH_MAX:
+        where.fail(f"coordinates too large: must lie within ±{LENGTH_MAX:g} µm", key, value)
+    return [lo, hi]
+
+
+def about(n):
+    """``"about 1.2e+06"`` of a count estimate, or ``"an unbounded number of"`` when ``n``
+    overflowed."""
+    return f"about {n:.3g}" if math.isfinite(n) else "an unbounded number of"
 
 
 def node_estimate(shape, model, element, spacing):

@@ -9,7 +9,6 @@ Values stay in case units (µm, µs, MPa, m/s, kg/m^3): the scene builder conver
 
 import copy
 import dataclasses
-import math
 import os
 import tomllib
 
@@ -20,6 +19,7 @@ from hybrid.case.check import (
     LENGTH_MAX,
     MISSING,
     Where,
+    about,
     as_real,
     check_extent,
     check_keys,
@@ -203,8 +203,7 @@ def _body(w, t, materials, base_dir):
     options = body_options(w.sub("options"), model, t.get("options", {}), spacing)
     n = node_estimate(shape, model, element, spacing)
     if n is not None and not n <= NODES_MAX:
-        count = f"about {n:.3g}" if math.isfinite(n) else "an unbounded number of"
-        w.fail(f"gives this body {count} nodes (at most {NODES_MAX:.0e}): raise node_spacing "
+        w.fail(f"gives this body {about(n)} nodes (at most {NODES_MAX:.0e}): raise node_spacing "
                "or make the body smaller", "node_spacing", t["node_spacing"])
     return {
         "name": name, "group": group, "model": model, "material": material, "shape": shape,
@@ -278,7 +277,7 @@ def _generator(w, t, materials):
     from hybrid.generate import validate_generator
 
     try:
-        table = dict(validate_generator(copy.deepcopy(t), {"file": w.file, "table": w.table}))
+        table = dict(validate_generator(copy.deepcopy(t), w))
     except CaseError as err:
         raise err.with_file(w.file)
     # what the generated bodies take from the table: checked here, as for [[bodies]], so

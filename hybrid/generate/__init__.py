@@ -11,7 +11,7 @@ The case loader calls :func:`validate_generator` on each table, then :func:`expa
 generator seeded from ``run.seed``.
 """
 
-from hybrid.errors import CaseError
+from hybrid.case.check import check_keys, get_choice
 from hybrid.generate import fourier_debris, voronoi_matrix
 
 __all__ = ["KINDS", "validate_generator", "expand"]
@@ -26,8 +26,9 @@ def validate_generator(table, where):
     ----------
     table : dict
         The raw table (``kind``, ``group`` and the keys of its kind).
-    where : dict
-        ``file`` and ``table`` (e.g. ``"generators[0]"``) for error messages.
+    where : hybrid.case.check.Where
+        The table's place (file and table, e.g. ``Where("case.toml", "generators[0]")``):
+        errors name it, its ``size`` sub-table ``generators[0].size``.
 
     Returns
     -------
@@ -39,12 +40,8 @@ def validate_generator(table, where):
     hybrid.errors.CaseError
         On an unknown kind or key, a missing required key or a value out of range.
     """
-    if not isinstance(table, dict):
-        raise CaseError("must be a table", file=where.get("file"), table=where.get("table"))
-    kind = table.get("kind")
-    if kind not in KINDS:
-        raise CaseError(f"unknown generator kind (expected one of {', '.join(KINDS)})",
-                        file=where.get("file"), table=where.get("table"), key="kind", value=kind)
+    check_keys(where, table, table if isinstance(table, dict) else ())
+    kind = get_choice(where, table, "kind", tuple(KINDS))
     return KINDS[kind].validate(table, where)
 
 

@@ -16,8 +16,16 @@ import math
 import numpy as np
 from scipy.optimize import linprog
 
+from hybrid.case.check import get_int, get_interval, get_real
 from hybrid.generate import sizes as _sizes
-from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
+from hybrid.generate._common import (
+    MAX_ITERATIONS,
+    box_x,
+    check_box,
+    check_grain_nodes,
+    common,
+    generated,
+)
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 from hybrid.geometry import polygon_area, polygon_centroid
 
@@ -28,44 +36,50 @@ DEFAULT_SIZE = {"distribution": "lognormal", "median": 10.0, "cv": 0.3}
 MAX_VERTICES = 100_000
 
 
+KEYS = ("x", "y", "size", "solid_fraction", "D2", "D3", "D8", "a", "b", "n_max", "vertices",
+        "orientation", "fit_margin", "size_tolerance", "max_iterations")
+
+
 def validate(table, where):
-    """Check a fourier-debris table and fill its defaults (see docs/generators.md)."""
-    ck = Checker(table, where)
-    out = ck.common("rigid")
-    out["x"] = ck.interval("x", None)
-    out["y"] = ck.interval("y")
-    out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, 0.3)
-    out["solid_fraction"] = ck.number("solid_fraction", 0.45, lo=0.0, lo_open=True, hi=0.85)
-    out["D2"] = ck.number("D2", 0.15, lo=0.0)
-    out["D3"] = ck.number("D3", 0.08, lo=0.0)
-    out["D8"] = ck.number("D8", 0.04, lo=0.0)
-    out["a"] = ck.number("a", -2.0, hi=0.0)
-    out["b"] = ck.number("b", -2.0, hi=0.0)
-    out["n_max"] = ck.number("n_max", 40, lo=8, hi=512, integer=True)
-    v = ck.get("vertices", "auto")
-    if v != "auto":
-        v = ck.number("vertices", lo=2 * out["n_max"] + 1, hi=MAX_VERTICES, integer=True)
-    out["vertices"] = v
-    o = ck.get("orientation", "random")
-    if o != "random":
-        o = ck.number("orientation")
-    out["orientation"] = o
-    out["fit_margin"] = ck.number("fit_margin", 0.02, lo=0.0, hi=0.5, hi_open=True)
-    out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
-    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, hi=MAX_ITERATIONS, integer=True)
+    """Check a fourier-debris table and fill its defaults (see docs/generators.md).
+
+    ``where`` (a :class:`hybrid.case.check.Where`) is the table's place, ``generators[i]``.
+    """
+    w, t = where, table
+    out = common(w, t, KEYS, "rigid")
+    out["x"] = get_interval(w, t, "x", None)
+    out["y"] = get_interval(w, t, "y")
+    out["size"] = _sizes.normalize_size(t.get("size", DEFAULT_SIZE), w.sub("size"), 0.3)
+    out["solid_fraction"] = get_real(w, t, "solid_fraction", 0.45, gt=0.0, le=0.85)
+    out["D2"] = get_real(w, t, "D2", 0.15, ge=0.0)
+    out["D3"] = get_real(w, t, "D3", 0.08, ge=0.0)
+    out["D8"] = get_real(w, t, "D8", 0.04, ge=0.0)
+    out["a"] = get_real(w, t, "a", -2.0, le=0.0)
+    out["b"] = get_real(w, t, "b", -2.0, le=0.0)
+    out["n_max"] = get_int(w, t, "n_max", 40, lo=8, hi=512)
+    if t.get("vertices", "auto") == "auto":
+        out["vertices"] = "auto"
+    else:
+        out["vertices"] = get_int(w, t, "vertices", lo=2 * out["n_max"] + 1, hi=MAX_VERTICES)
+    if t.get("orientation", "random") == "random":
+        out["orientation"] = "random"
+    else:
+        out["orientation"] = get_real(w, t, "orientation")
+    out["fit_margin"] = get_real(w, t, "fit_margin", 0.02, ge=0.0, lt=0.5)
+    out["size_tolerance"] = get_real(w, t, "size_tolerance", 0.1, gt=0.0, le=1.0)
+    out["max_iterations"] = get_int(w, t, "max_iterations", 300, lo=0, hi=MAX_ITERATIONS)
     total = float(np.sum(spectrum(out)[2:]))
     if total >= 1.0:
-        raise ck.error(f"the Fourier amplitudes add up to {total:.3f} >= 1: contours could cross "
-                       "their centre (lower D2, D3, D8 or make a, b more negative)", "D2", out["D2"])
+        w.fail(f"the Fourier amplitudes add up to {total:.3f} >= 1: contours could cross "
+               "their centre (lower D2, D3, D8 or make a, b more negative)", "D2", out["D2"])
     mean_d = _sizes.mean_size(out["size"])
     if not out["y"][1] - out["y"][0] >= mean_d:
-        raise ck.error(f"the layer must be at least one mean grain size ({mean_d:.3g} µm) thick",
-                       "y", table.get("y"))
-    ck.grain_nodes(out, float(_sizes.quantile(out["size"], 0.999)))
+        w.fail(f"the layer must be at least one mean grain size ({mean_d:.3g} µm) thick", "y",
+               t["y"])
+    check_grain_nodes(w, t, out, float(_sizes.quantile(out["size"], 0.999)))
     if out["x"] is not None:
         length = out["x"][1] - out["x"][0]
-        check_extent(out, length, mean_d, _area(out, length), ck.error)
-    ck.finish()
+        check_box(w, out, length, mean_d, _area(out, length))
     return out
 
 
@@ -140,23 +154,10 @@ def generate(table, run, rng):
         ``histogram_error``, ``iterations``, ``target_sizes`` (µm), ``shrunk`` (grains made
         smaller than their target to fit their cell), ``solid_fraction`` (achieved), ``cells``.
     """
-    L = run.get("periodic_x")
-    x = table.get("x")
-    from hybrid.errors import CaseError
-
-    if L is not None and x is not None and abs((x[1] - x[0]) - L) > 1e-9 * L:
-        raise CaseError(f"a periodic layer must span the period ({L} µm)",
-                        table=f"generators ({table['group']})", key="x", value=x)
-    if L is None and x is None:
-        raise CaseError("x = [x0, x1] is required when run.periodic_x is not set",
-                        table=f"generators ({table['group']})", key="x")
-    x0 = 0.0 if x is None else x[0]
-    length = float(L) if L is not None else x[1] - x[0]
-    from hybrid.generate.voronoi_matrix import _generate_error
-
-    check_extent(table, length, _sizes.mean_size(table["size"]), _area(table, length),
-                 _generate_error(table))
-    box = Box(x0, length, table["y"][0], table["y"][1], L is not None)
+    x0, length, periodic = box_x(table, run)
+    check_box(generated(table), table, length, _sizes.mean_size(table["size"]),
+              _area(table, length))
+    box = Box(x0, length, table["y"][0], table["y"][1], periodic)
     spec, phi = table["size"], table["solid_fraction"]
     n = max(1, int(round(box.area * phi / (0.25 * math.pi * _sizes.mean_size(spec, 2)))))
     d = _sizes.stratified_sizes(spec, n, rng)

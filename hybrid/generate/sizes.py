@@ -12,35 +12,17 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import ndtr, ndtri
 
+from hybrid.case.check import as_real, check_keys, get_choice, get_real, get_vec2
+
 __all__ = ["normalize_size", "quantile", "cdf", "mean_size", "stratified_sizes"]
 
 _KINDS = ("lognormal", "bimodal", "table", "constant")
-
-
-def _err(msg, where, key, value):
-    from hybrid.errors import CaseError
-
-    return CaseError(msg, file=where.get("file"), table=where.get("table"), key=key, value=value)
-
-
-def _pos(spec, name, where, default=None, allow_zero=False):
-    from hybrid.generate._keys import finite
-
-    v = spec.get(name, default)
-    if not finite(v):
-        raise _err("must be a number", where, f"size.{name}", v)
-    if v < 0 or (v == 0 and not allow_zero):
-        raise _err("must be positive", where, f"size.{name}", v)
-    return float(v)
-
-
-def _lognormal_sigma(spec, where):
-    if "cv" in spec and "sigma" in spec:
-        raise _err("give cv or sigma, not both", where, "size.sigma", spec["sigma"])
-    if "sigma" in spec:
-        return _pos(spec, "sigma", where, allow_zero=True)
-    cv = _pos(spec, "cv", where, allow_zero=True)
-    return math.sqrt(math.log1p(cv * cv))  # (cv ** 2 raises OverflowError; cv * cv is inf)
+_KEYS = {
+    "lognormal": ("distribution", "mean", "median", "cv", "sigma"),
+    "bimodal": ("distribution", "modes", "sigma", "weights", "median"),
+    "table": ("distribution", "sizes", "passing"),
+    "constant": ("distribution", "value"),
+}
 
 
 def normalize_size(spec, where, default_cv):
@@ -54,8 +36,8 @@ def normalize_size(spec, where, default_cv):
         weights = [w1, w2] | median = m}``,
         ``{distribution = "table", sizes = [...], passing = [...]}`` (cumulative number
         fraction passing, increasing from 0 to 1), or ``{distribution = "constant", value = d}``.
-    where : dict
-        ``file`` and ``table`` for error messages.
+    where : hybrid.case.check.Where
+        The size table's place (``generators[i].size``): errors name it and the key.
     default_cv : float
         Coefficient of variation used when a lognormal gives neither cv nor sigma.
 
@@ -64,79 +46,70 @@ def normalize_size(spec, where, default_cv):
     dict
         ``{"distribution": ..., parameters...}`` with every default filled in.
     """
-    if not isinstance(spec, dict):
-        raise _err("must be a table, e.g. { distribution = \"lognormal\", mean = 2.3 }", where, "size", spec)
-    kind = spec.get("distribution", "lognormal")
-    if kind not in _KINDS:
-        raise _err(f"unknown distribution (expected one of {', '.join(_KINDS)})", where,
-                   "size.distribution", kind)
-    allowed = {
-        "lognormal": {"distribution", "mean", "median", "cv", "sigma"},
-        "bimodal": {"distribution", "modes", "sigma", "weights", "median"},
-        "table": {"distribution", "sizes", "passing"},
-        "constant": {"distribution", "value"},
-    }[kind]
-    for k in spec:
-        if k not in allowed:
-            raise _err(f"unknown key for a {kind} size distribution", where, f"size.{k}", spec[k])
+    w = where
+    what = 'size distribution table, e.g. { distribution = "lognormal", mean = 2.3 }'
+    check_keys(w, spec, spec if isinstance(spec, dict) else (), what=what)
+    kind = get_choice(w, spec, "distribution", _KINDS, "lognormal")
+    check_keys(w, spec, _KEYS[kind])
     out = {"distribution": kind}
     if kind == "lognormal":
         if ("mean" in spec) == ("median" in spec):
-            raise _err("a lognormal needs exactly one of mean or median", where, "size", spec)
-        s = _lognormal_sigma({**{"cv": default_cv}, **spec} if "sigma" not in spec else spec, where)
-        if "mean" in spec:
-            mu = math.log(_pos(spec, "mean", where)) - 0.5 * s * s
+            w.fail("a lognormal needs exactly one of mean or median",
+                   *(("median", spec["median"]) if "median" in spec else ()))
+        if "cv" in spec and "sigma" in spec:
+            w.fail("give cv or sigma, not both", "sigma", spec["sigma"])
+        if "sigma" in spec:
+            s = get_real(w, spec, "sigma", ge=0.0)
         else:
-            mu = math.log(_pos(spec, "median", where))
+            cv = get_real(w, spec, "cv", float(default_cv), ge=0.0)
+            s = math.sqrt(math.log1p(cv * cv))  # (cv ** 2 raises OverflowError; cv * cv is inf)
+        if "mean" in spec:
+            mu = math.log(get_real(w, spec, "mean", gt=0.0)) - 0.5 * s * s
+        else:
+            mu = math.log(get_real(w, spec, "median", gt=0.0))
         out.update(mu=mu, sigma=s)
     elif kind == "constant":
-        out.update(value=_pos(spec, "value", where))
+        out.update(value=get_real(w, spec, "value", gt=0.0))
     elif kind == "bimodal":
-        modes = spec.get("modes")
-        if not (isinstance(modes, (list, tuple)) and len(modes) == 2):
-            raise _err("must be a list of two sizes (µm)", where, "size.modes", modes)
-        modes = [_pos({"m": m}, "m", where) for m in modes]
-        sig = spec.get("sigma", 0.4)
-        sig = list(sig) if isinstance(sig, (list, tuple)) else [sig, sig]
-        if len(sig) != 2:
-            raise _err("must be one number or two", where, "size.sigma", spec.get("sigma"))
-        sig = [_pos({"s": s}, "s", where) for s in sig]
+        modes = list(get_vec2(w, spec, "modes", gt=0.0))
+        if isinstance(spec.get("sigma"), (list, tuple)):
+            sig = list(get_vec2(w, spec, "sigma", gt=0.0))
+        else:
+            sig = 2 * [get_real(w, spec, "sigma", 0.4, gt=0.0)]
         mus = [math.log(m) + s * s for m, s in zip(modes, sig)]  # mode of a lognormal: exp(mu - s^2)
         if "weights" in spec and "median" in spec:
-            raise _err("give weights or median, not both", where, "size.median", spec["median"])
+            w.fail("give weights or median, not both", "median", spec["median"])
         if "median" in spec:
-            med = _pos(spec, "median", where)
-            w = _bimodal_weight_for_median(mus, sig, med)
-            if w is None:
-                raise _err("no mixture of these two modes has this median", where, "size.median", med)
-            weights = [w, 1.0 - w]
+            med = get_real(w, spec, "median", gt=0.0)
+            wt = _bimodal_weight_for_median(mus, sig, med)
+            if wt is None:
+                w.fail("no mixture of these two modes has this median", "median", med)
+            weights = [wt, 1.0 - wt]
         else:
-            weights = spec.get("weights", [0.5, 0.5])
-            if not (isinstance(weights, (list, tuple)) and len(weights) == 2):
-                raise _err("must be two numbers", where, "size.weights", weights)
-            weights = [_pos({"w": w}, "w", where, allow_zero=True) for w in weights]
+            weights = list(get_vec2(w, spec, "weights", (0.5, 0.5), ge=0.0))
             tot = sum(weights)
             if tot <= 0:
-                raise _err("must not both be zero", where, "size.weights", weights)
-            weights = [w / tot for w in weights]
+                w.fail("must not both be zero", "weights", spec["weights"])
+            weights = [wt / tot for wt in weights]
         out.update(mu=mus, sigma=sig, weights=weights)
     else:  # table
-        sizes, passing = spec.get("sizes"), spec.get("passing")
+        check_keys(w, spec, _KEYS[kind], required=("sizes", "passing"))
+        sizes, passing = spec["sizes"], spec["passing"]
         ok = isinstance(sizes, (list, tuple)) and isinstance(passing, (list, tuple))
         if not ok or len(sizes) != len(passing) or len(sizes) < 2:
-            raise _err("sizes and passing must be lists of the same length (at least 2)", where,
-                       "size.sizes", sizes)
-        s = np.array([_pos({"s": v}, "s", where) for v in sizes])
-        p = np.array([_pos({"p": v}, "p", where, allow_zero=True) for v in passing])
+            w.fail("sizes and passing must be lists of the same length (at least 2)", "sizes",
+                   sizes)
+        s = np.array([as_real(w, "sizes", v, gt=0.0) for v in sizes])
+        p = np.array([as_real(w, "passing", v, ge=0.0) for v in passing])
         if np.any(np.diff(s) <= 0) or np.any(np.diff(p) < 0) or p[0] != 0.0 or p[-1] != 1.0:
-            raise _err("sizes must increase and passing must rise from 0 to 1", where, "size.passing",
-                       list(passing))
+            w.fail("sizes must increase and passing must rise from 0 to 1", "passing",
+                   list(passing))
         out.update(sizes=s.tolist(), passing=p.tolist())
     with np.errstate(all="ignore"):
         m2 = mean_size(out, 2)
     if not (math.isfinite(m2) and m2 > 0):
-        raise _err("the mean grain area of this distribution is not a finite positive number "
-                   "(sizes or spread too large or too small)", where, "size", spec)
+        w.fail("the mean grain area of this distribution is not a finite positive number "
+               "(sizes or spread too large or too small)", value=spec)
     return out
 
 

@@ -14,8 +14,16 @@ import math
 
 import numpy as np
 
+from hybrid.case.check import get_int, get_interval, get_real
 from hybrid.generate import sizes as _sizes
-from hybrid.generate._keys import MAX_ITERATIONS, Checker, check_extent
+from hybrid.generate._common import (
+    MAX_ITERATIONS,
+    box_x,
+    check_box,
+    check_grain_nodes,
+    common,
+    generated,
+)
 from hybrid.generate.clean import clean_cells
 from hybrid.generate.tessellation import Box, relax_to_areas, tessellate
 from hybrid.geometry import polygon_area
@@ -34,30 +42,36 @@ DEFAULT_MIN_EDGE_FRACTION = 0.1
 DEFAULT_KEEP_FRACTION = 0.25
 
 
+KEYS = ("x", "y", "size", "keep_fraction", "min_angle_deg", "min_edge", "size_tolerance",
+        "max_iterations", "depth_margin")
+
+
 def validate(table, where):
-    """Check a voronoi-matrix table and fill its defaults (see docs/generators.md)."""
-    ck = Checker(table, where)
-    out = ck.common("meshfree")
-    out["x"] = ck.interval("x", None)
-    out["y"] = ck.interval("y")
-    out["size"] = _sizes.normalize_size(ck.get("size", DEFAULT_SIZE), where, DEFAULT_CV)
+    """Check a voronoi-matrix table and fill its defaults (see docs/generators.md).
+
+    ``where`` (a :class:`hybrid.case.check.Where`) is the table's place, ``generators[i]``.
+    """
+    w, t = where, table
+    out = common(w, t, KEYS, "meshfree")
+    out["x"] = get_interval(w, t, "x", None)
+    out["y"] = get_interval(w, t, "y")
+    out["size"] = _sizes.normalize_size(t.get("size", DEFAULT_SIZE), w.sub("size"), DEFAULT_CV)
     mean_d = _sizes.mean_size(out["size"])
     height = out["y"][1] - out["y"][0]
     if not height >= mean_d:
-        raise ck.error("the matrix must be at least one mean grain size thick", "y", table.get("y"))
-    out["keep_fraction"] = ck.number("keep_fraction", DEFAULT_KEEP_FRACTION, lo=0.0, lo_open=True, hi=1.0)
-    out["min_angle_deg"] = ck.number("min_angle_deg", DEFAULT_MIN_ANGLE_DEG, lo=0.0, hi=90.0, hi_open=True)
-    out["min_edge"] = ck.number("min_edge", DEFAULT_MIN_EDGE_FRACTION * mean_d, lo=0.0)
+        w.fail("the matrix must be at least one mean grain size thick", "y", t["y"])
+    out["keep_fraction"] = get_real(w, t, "keep_fraction", DEFAULT_KEEP_FRACTION, gt=0.0, le=1.0)
+    out["min_angle_deg"] = get_real(w, t, "min_angle_deg", DEFAULT_MIN_ANGLE_DEG, ge=0.0, lt=90.0)
+    out["min_edge"] = get_real(w, t, "min_edge", DEFAULT_MIN_EDGE_FRACTION * mean_d, ge=0.0)
     if out["min_edge"] >= 0.5 * mean_d:
-        raise ck.error("must be below half the mean grain size", "min_edge", out["min_edge"])
-    out["size_tolerance"] = ck.number("size_tolerance", 0.1, lo=0.0, lo_open=True, hi=1.0)
-    out["max_iterations"] = ck.number("max_iterations", 300, lo=0, hi=MAX_ITERATIONS, integer=True)
-    out["depth_margin"] = ck.number("depth_margin", 3.0, lo=1.0)
-    ck.grain_nodes(out, float(_sizes.quantile(out["size"], 0.999)))
+        w.fail("must be below half the mean grain size", "min_edge", out["min_edge"])
+    out["size_tolerance"] = get_real(w, t, "size_tolerance", 0.1, gt=0.0, le=1.0)
+    out["max_iterations"] = get_int(w, t, "max_iterations", 300, lo=0, hi=MAX_ITERATIONS)
+    out["depth_margin"] = get_real(w, t, "depth_margin", 3.0, ge=1.0)
+    check_grain_nodes(w, t, out, float(_sizes.quantile(out["size"], 0.999)))
     if out["x"] is not None:
-        check_extent(out, out["x"][1] - out["x"][0], mean_d, _area(out, out["x"][1] - out["x"][0]),
-                     ck.error)
-    ck.finish()
+        length = out["x"][1] - out["x"][0]
+        check_box(w, out, length, mean_d, _area(out, length))
     return out
 
 
@@ -66,25 +80,6 @@ def _area(table, length):
     d99 = float(_sizes.quantile(table["size"], 0.99))
     with np.errstate(all="ignore"):
         return np.float64(length) * (table["y"][1] - table["y"][0] + table["depth_margin"] * d99)
-
-
-def _box(table, run):
-    L = run.get("periodic_x")
-    x = table.get("x")
-    if L is not None:
-        x0 = 0.0 if x is None else x[0]
-        if x is not None and abs((x[1] - x[0]) - L) > 1e-9 * L:
-            from hybrid.errors import CaseError
-
-            raise CaseError(f"a periodic matrix must span the period ({L} µm)",
-                            table=f"generators ({table['group']})", key="x", value=x)
-        return x0, float(L), True
-    if x is None:
-        from hybrid.errors import CaseError
-
-        raise CaseError("x = [x0, x1] is required when run.periodic_x is not set",
-                        table=f"generators ({table['group']})", key="x")
-    return x[0], x[1] - x[0], False
 
 
 def generate(table, run, rng):
@@ -105,8 +100,8 @@ def generate(table, run, rng):
         ``raw`` (the kept cells before cleaning), ``histogram_error``, ``iterations``,
         ``collapsed``, ``cut``, ``n_cells`` (all cells of the tessellation), ``cell_areas``.
     """
-    x0, L, periodic = _box(table, run)
-    check_extent(table, L, _sizes.mean_size(table["size"]), _area(table, L), _generate_error(table))
+    x0, L, periodic = box_x(table, run)
+    check_box(generated(table), table, L, _sizes.mean_size(table["size"]), _area(table, L))
     spec = table["size"]
     y_s, y_top = table["y"]
     d99 = float(_sizes.quantile(spec, 0.99))
@@ -140,14 +135,6 @@ def generate(table, run, rng):
     info = {"raw": [raw[i] for i in order], "n_cells": n, "cell_areas": np.array(areas),
             "target_areas": target, **rinfo, **cinfo}
     return [polys[i] for i in order], info
-
-
-def _generate_error(table):
-    """CaseErrors of the generation (the table is named by its group: its index is not known)."""
-    from hybrid.errors import CaseError
-
-    return lambda message, key, value: CaseError(message, table=f"generators ({table['group']})",
-                                                 key=key, value=value)
 
 
 def _fraction_above(p, y0):

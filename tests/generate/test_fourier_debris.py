@@ -3,10 +3,15 @@
 import numpy as np
 import pytest
 
+from hybrid.case.check import Where
 from hybrid.generate import expand, validate_generator
 from hybrid.generate import fourier_debris as fd
+from hybrid.generate.metrics import (
+    equivalent_diameters,
+    fourier_descriptors,
+    overlapping_pairs,
+)
 from hybrid.geometry import polygon_area
-from hybrid.generate.metrics import equivalent_diameters, fourier_descriptors, overlapping_pairs
 
 L = 100.0
 RUN = {"periodic_x": L, "seed": 0}
@@ -14,7 +19,7 @@ RUN = {"periodic_x": L, "seed": 0}
 
 def table(**kw):
     return validate_generator({"kind": "fourier-debris", "group": "debris", "material": "rock",
-                               "y": [-27.0, -2.0], **kw}, {"file": "t.toml", "table": "generators[1]"})
+                               "y": [-27.0, -2.0], **kw}, Where("t.toml", "generators[1]"))
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,11 @@
 
 import pytest
 
+from hybrid.case.check import Where
 from hybrid.errors import CaseError
 from hybrid.generate import validate_generator
 
-WHERE = {"file": "case.toml", "table": "generators[0]"}
+WHERE = Where("case.toml", "generators[0]")
 
 
 def matrix(**kw):
@@ -38,12 +39,15 @@ def test_validate_debris_defaults():
         (matrix(model="springs"), "model"),
         (matrix(colour="red"), "colour"),
         ({"kind": "voronoi-matrix", "group": "g", "y": [0, 1]}, "material"),
+        (matrix(material=3), "material"),
         (matrix(y=[5.0, 1.0]), "y"),
         (matrix(y=[0.0, 1.0]), "y"),
         (matrix(node_spacing=0.0), "node_spacing"),
+        (matrix(size=2.3), "size"),
         (matrix(size={"distribution": "gamma"}), "size.distribution"),
-        (matrix(size={"mean": 2.3, "median": 2.0}), "size"),
+        (matrix(size={"mean": 2.3, "median": 2.0}), "size.median"),
         (matrix(size={"mean": -1.0}), "size.mean"),
+        (matrix(size={"mean": 2.3, "spread": 1.0}), "size.spread"),
         (matrix(min_angle_deg=95.0), "min_angle_deg"),
         (matrix(min_edge=5.0), "min_edge"),
         (matrix(max_iterations=1.5), "max_iterations"),
@@ -52,15 +56,21 @@ def test_validate_debris_defaults():
         (debris(orientation="up"), "orientation"),
         (debris(vertices=10), "vertices"),
         (debris(size={"distribution": "bimodal", "modes": [2.0]}), "size.modes"),
+        (debris(size={"distribution": "bimodal", "modes": [2.0, -20.0]}), "size.modes"),
         (debris(size={"distribution": "bimodal", "modes": [2.0, 20.0], "median": 50.0}), "size.median"),
         (debris(size={"distribution": "table", "sizes": [1, 2], "passing": [0.0, 0.5]}), "size.passing"),
     ],
 )
 def test_validate_rejects_bad_input_naming_the_key(table, key):
+    # a key of the size table is named in its own table, generators[0].size
+    sub, _, key = key.rpartition(".")
     with pytest.raises(CaseError) as e:
         validate_generator(table, WHERE)
+    if key == "size":
+        sub, key = "size", None
     assert e.value.key == key
-    assert e.value.file == "case.toml" and e.value.table == "generators[0]"
+    assert e.value.file == "case.toml"
+    assert e.value.table == "generators[0]" + (f".{sub}" if sub else "")
     assert "\n" not in str(e.value)
 
 

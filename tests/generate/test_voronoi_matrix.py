@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
+from hybrid.case.check import Where
 from hybrid.errors import CaseError
 from hybrid.generate import expand, validate_generator
 from hybrid.generate import voronoi_matrix as vm
-from hybrid.geometry import polygon_area
 from hybrid.generate.metrics import bonded_fraction, boundary_within
+from hybrid.geometry import polygon_area
 from hybrid.roughness import moments, profile
 
 L = 40.0
@@ -18,7 +19,7 @@ RUN = {"periodic_x": L, "seed": 3}
 
 def table(**kw):
     return validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
-                               "y": [0.0, 8.0], **kw}, {"file": "t.toml", "table": "generators[0]"})
+                               "y": [0.0, 8.0], **kw}, Where("t.toml", "generators[0]"))
 
 
 @pytest.fixture(scope="module")

@@ -11,10 +11,15 @@
 import numpy as np
 import pytest
 
-from hybrid.generate import validate_generator
+from hybrid.case.check import Where
 from hybrid.generate import fourier_debris as fd
+from hybrid.generate import validate_generator
 from hybrid.generate import voronoi_matrix as vm
-from hybrid.generate.metrics import bonded_fraction, equivalent_diameters, fourier_descriptors
+from hybrid.generate.metrics import (
+    bonded_fraction,
+    equivalent_diameters,
+    fourier_descriptors,
+)
 from hybrid.roughness import moments, profile
 
 TABLE2 = {"Ra": 0.5331, "Rq": 0.6048, "Rsk": 0.5804, "Rku": 2.0864}
@@ -23,7 +28,7 @@ TABLE2 = {"Ra": 0.5331, "Rq": 0.6048, "Rsk": 0.5804, "Rku": 2.0864}
 @pytest.mark.parametrize("cv", [0.2, 0.35, 0.5])
 def test_generators_matrix_grain_sizes_match_target(cv):
     t = validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
-                            "y": [0.0, 20.0], "size": {"mean": 2.3, "cv": cv}}, {})
+                            "y": [0.0, 20.0], "size": {"mean": 2.3, "cv": cv}}, Where("<test>"))
     polys, _ = vm.generate(t, {"periodic_x": 100.0}, np.random.default_rng(11))
     d = equivalent_diameters(polys)
     print(f"cv target {cv}: {len(d)} grains, mean {d.mean():.4f} µm, cv {d.std() / d.mean():.4f}")
@@ -36,7 +41,7 @@ def test_generators_debris_spectrum_recovers_descriptors():
     t = validate_generator({"kind": "fourier-debris", "group": "debris", "material": "rock",
                             "y": [-60.0, 0.0], "size": {"distribution": "constant", "value": 4.0},
                             "D2": want[2], "D3": want[3], "D8": want[8], "vertices": 256,
-                            "max_iterations": 30}, {})
+                            "max_iterations": 30}, Where("<test>"))
     polys, _ = fd.generate(t, {"periodic_x": 100.0}, np.random.default_rng(5))
     assert len(polys) >= 200
     got = np.mean([fourier_descriptors(p, 8) for p in polys[:200]], axis=0)
@@ -48,7 +53,7 @@ def test_generators_debris_spectrum_recovers_descriptors():
 @pytest.mark.slow
 def test_generators_paper_like_matrix_roughness_next_to_table2():
     t = validate_generator({"kind": "voronoi-matrix", "group": "grains", "material": "cobalt",
-                            "y": [0.0, 20.0]}, {})
+                            "y": [0.0, 20.0]}, Where("<test>"))
     polys, info = vm.generate(t, {"periodic_x": 200.0}, np.random.default_rng(0))
     x, z = profile(polys, 200.0, 0.05)
     m = moments(z)
