@@ -8,7 +8,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-__all__ = ["Component", "edge_nodes", "eval_table", "table_arrays"]
+__all__ = ["Component"]
 
 
 class Component(ABC):
@@ -163,63 +163,3 @@ class Component(ABC):
     def node_cells(self):
         """{group: {"cells", "cell_type", "body", "body_names"}} of its deformable groups."""
         return {}
-
-
-def table_arrays(rows):
-    """``[[t, a, b], ...]`` rows as arrays ``(t (n,), values (n, 2))``; "free" (None) is NaN.
-
-    Convert once at set-up and pass the tuple to :func:`eval_table` in the step.
-    """
-    tt = np.array([r[0] for r in rows], float)
-    vals = np.array([[np.nan if c is None else c for c in r[1:]] for r in rows], float)
-    return tt, vals
-
-
-def eval_table(rows, t):
-    """Piecewise-linear value of a ``[[t, a, b], ...]`` table at time ``t``.
-
-    ``rows`` may be the table itself or, faster, the ``(t, values)`` of :func:`table_arrays`.
-    Components given as ``None`` ("free") return NaN.  Constant beyond the ends.
-
-    Returns
-    -------
-    value : (2,) float
-    slope : (2,) float, per µs
-    """
-    if isinstance(rows, tuple):
-        tt, vals = rows
-    else:
-        tt, vals = table_arrays(rows)
-    if len(tt) == 1 or t <= tt[0]:
-        return vals[0].copy(), np.zeros(2)
-    if t >= tt[-1]:
-        return vals[-1].copy(), np.zeros(2)
-    k = int(np.searchsorted(tt, t, side="right")) - 1
-    w = (t - tt[k]) / (tt[k + 1] - tt[k])
-    slope = (vals[k + 1] - vals[k]) / (tt[k + 1] - tt[k])
-    return (1 - w) * vals[k] + w * vals[k + 1], slope
-
-
-def edge_nodes(x, edge, spacing):
-    """Indices of points within ``spacing / 2`` of an edge of their bounding box.
-
-    Parameters
-    ----------
-    x : (n, 2) float, µm
-    edge : {"top", "bottom", "left", "right"}
-    spacing : float, µm
-    """
-    lo = x.min(axis=0)
-    hi = x.max(axis=0)
-    tol = 0.5 * spacing
-    if edge == "bottom":
-        m = x[:, 1] <= lo[1] + tol
-    elif edge == "top":
-        m = x[:, 1] >= hi[1] - tol
-    elif edge == "left":
-        m = x[:, 0] <= lo[0] + tol
-    elif edge == "right":
-        m = x[:, 0] >= hi[0] - tol
-    else:
-        raise ValueError(f"unknown edge {edge!r}")
-    return np.flatnonzero(m).astype(np.int64)

@@ -36,7 +36,7 @@ import warnings
 
 import numpy as np
 
-from .component import eval_table, table_arrays
+from .tables import eval_table, table_arrays
 from .units import DENSITY
 
 __all__ = ["ScalingProbe", "ScalingWarning", "wave_speed", "inertia_number", "shear_rate",

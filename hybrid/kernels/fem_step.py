@@ -2,14 +2,17 @@
 
 Imposed DOFs are listed flat (``dof = 2 * node + component``) with the velocity table they
 follow; tables are stored flat (``tab_off`` rows per table, times ``tab_t`` µs, values
-``tab_v`` m/s), piecewise linear in time, constant beyond their ends.
+``tab_v`` m/s), piecewise linear in time, constant beyond their ends, and evaluated by
+:func:`hybrid.kernels.tables.table_value`.
 """
 
 import numpy as np
 from numba import njit
 
+from hybrid.kernels.tables import table_value
+
 __all__ = ["fem_kick", "fem_kick_loads", "fem_drift", "fem_drift_loads", "fem_impose",
-           "fem_pressure", "table_value"]
+           "fem_pressure"]
 
 
 @njit(cache=True)
@@ -38,23 +41,6 @@ def fem_drift(x, v, h):
 
 
 @njit(cache=True)
-def table_value(k, tab_off, tab_t, tab_v, t):
-    """Value and slope (per µs) of table ``k`` at time ``t`` (µs)."""
-    a = tab_off[k]
-    b = tab_off[k + 1]
-    if b - a == 1 or t <= tab_t[a]:
-        return tab_v[a], 0.0
-    if t >= tab_t[b - 1]:
-        return tab_v[b - 1], 0.0
-    r = a
-    while tab_t[r + 1] < t:
-        r += 1
-    dt = tab_t[r + 1] - tab_t[r]
-    s = (tab_v[r + 1] - tab_v[r]) / dt
-    return tab_v[r] + s * (t - tab_t[r]), s
-
-
-@njit(cache=True)
 def fem_impose(dof, dof_table, tab_off, tab_t, tab_v, t, v):
     """Set imposed DOFs to their table's velocity at time t.
 
@@ -62,7 +48,7 @@ def fem_impose(dof, dof_table, tab_off, tab_t, tab_v, t, v):
     """
     vf = v.reshape(-1)
     for k in range(len(dof)):
-        val, _ = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
+        val, _ = table_value(tab_t, tab_v, tab_off[dof_table[k]], tab_off[dof_table[k] + 1], t)
         vf[dof[k]] = val
 
 
@@ -167,7 +153,7 @@ def fem_kick_loads(v, f, inv_mass_free, h, damp_m, v_force, has_damping, dof, do
     has_damping : bool
     dof, dof_table, dof_row : (nd,) int64
         Imposed DOFs (``2 node + component``), their table and load row.
-    tab_off, tab_t, tab_v : velocity tables (see :func:`table_value`)
+    tab_off, tab_t, tab_v : velocity tables (see :func:`hybrid.kernels.tables.table_value`)
     t : float, µs
     mass : (n,) float
     kin_rows : (nk,) int64
@@ -203,7 +189,7 @@ def fem_kick_loads(v, f, inv_mass_free, h, damp_m, v_force, has_damping, dof, do
     wi = 0.0
     for k in range(len(dof)):
         d = dof[k]
-        val, s = table_value(dof_table[k], tab_off, tab_t, tab_v, t)
+        val, s = table_value(tab_t, tab_v, tab_off[dof_table[k]], tab_off[dof_table[k] + 1], t)
         m = mass[d // 2]
         fd = ff[d]
         v0 = vf[d]

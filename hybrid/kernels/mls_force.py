@@ -14,6 +14,8 @@ Stress measures (plane strain, total Lagrangian, F = 1 + sum_I u_I (x) grad phi_
 import numpy as np
 from numba import njit, prange
 
+from hybrid.kernels.tables import table_integral, table_value
+
 __all__ = [
     "mls_internal_forces",
     "mls_internal_forces_parallel",
@@ -271,8 +273,8 @@ def mls_drift_imposed(imp_node, imp_comp, imp_table, tab_ptr, tab_t, tab_v, t, h
         c = imp_comp[k]
         a = tab_ptr[imp_table[k]]
         b = tab_ptr[imp_table[k] + 1]
-        u[i, c] += _table_integral(tab_t, tab_v, a, b, t, t + h)
-        v[i, c] = _table_value(tab_t, tab_v, a, b, t + h)[0]
+        u[i, c] += table_integral(tab_t, tab_v, a, b, t, t + h)
+        v[i, c] = table_value(tab_t, tab_v, a, b, t + h)[0]
 
 
 @njit(cache=True, parallel=True)
@@ -280,35 +282,6 @@ def mls_kick_parallel(inv_mass, imposed, f, h, v):
     """Threaded :func:`mls_kick` (element-wise: the serial kernel's bits)."""
     for i in prange(v.shape[0]):
         _kick_row(i, inv_mass, imposed, f, h, v)
-
-
-@njit(cache=True)
-def _table_value(tab_t, tab_v, a, b, t):
-    if t <= tab_t[a]:
-        return tab_v[a], 0.0
-    for k in range(a, b - 1):
-        if t < tab_t[k + 1]:
-            s = (tab_v[k + 1] - tab_v[k]) / (tab_t[k + 1] - tab_t[k])
-            return tab_v[k] + s * (t - tab_t[k]), s
-    return tab_v[b - 1], 0.0
-
-
-@njit(cache=True)
-def _table_integral(tab_t, tab_v, a, b, t0, t1):
-    """Exact integral of the piecewise-linear table from t0 to t1 (constant beyond its ends)."""
-    total = 0.0
-    ta = t0
-    # walk the breakpoints inside (t0, t1)
-    for k in range(a, b):
-        tk = tab_t[k]
-        if tk > ta and tk < t1:
-            va = _table_value(tab_t, tab_v, a, b, ta)[0]
-            vk = _table_value(tab_t, tab_v, a, b, tk)[0]
-            total += 0.5 * (va + vk) * (tk - ta)
-            ta = tk
-    va = _table_value(tab_t, tab_v, a, b, ta)[0]
-    vb = _table_value(tab_t, tab_v, a, b, t1)[0]
-    return total + 0.5 * (va + vb) * (t1 - ta)
 
 
 @njit(cache=True)
@@ -341,7 +314,7 @@ def mls_imposed_reactions(m, f, imp_node, imp_comp, imp_table, imp_load, tab_ptr
         c = imp_comp[k]
         a = tab_ptr[imp_table[k]]
         b = tab_ptr[imp_table[k] + 1]
-        acc = _table_value(tab_t, tab_v, a, b, t)[1]
+        acc = table_value(tab_t, tab_v, a, b, t)[1]
         reaction[imp_load[k], c] += m[i] * acc - f[i, c]
 
 

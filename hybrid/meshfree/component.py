@@ -21,6 +21,7 @@ from hybrid.kernels.mls_force import (
     mls_drift_imposed,
     mls_scatter,
 )
+from hybrid.kernels.tables import table_value
 from hybrid.meshfree.grain import grain_tables
 from hybrid.meshfree.loads import compile_loads
 from hybrid.meshfree.options import meshfree_options
@@ -212,7 +213,7 @@ class MeshfreeComponent(Component):
         ld = self.load
         for i, c, tb in zip(ld["imp_node"], ld["imp_comp"], ld["imp_table"]):
             a, b = ld["tab_ptr"][tb], ld["tab_ptr"][tb + 1]
-            v[i, c] = np.interp(0.0, ld["tab_t"][a:b], ld["tab_v"][a:b])
+            v[i, c] = table_value(ld["tab_t"], ld["tab_v"], a, b, 0.0)[0]
         return {
             "node_u": np.zeros((self.n_nodes, 2)),
             "node_v": v,
