@@ -159,7 +159,7 @@ class Interface:
         st["bond_key"] = st["bond_pt"] * nbod + st["bond_body"]
         self._create_guards(st, st["grp_pt"][guard], st["grp_body"][guard])
 
-    def _create_guards(self, st, g_pt, g_body):
+    def _create_guards(self, st, corner_pt, corner_body):
         """Corner guards: a sharp corner of the far side at a bonded interface.
 
         The contact also tests the far side's sharp corners (the third grain's corner at a
@@ -174,17 +174,17 @@ class Interface:
         pair = self.pt_body[st["bond_pt"]] * nbod + st["bond_body"]
         order = np.argsort(pair, kind="stable")
         sp = pair[order]
-        want = g_body * nbod + self.pt_body[g_pt]  # the face's bonds: node on the other body
+        want = corner_body * nbod + self.pt_body[corner_pt]  # the face's bonds: node on the other body
         lo = np.searchsorted(sp, want, side="left")
         hi = np.searchsorted(sp, want, side="right")
-        guardian = np.full(len(g_pt), -1, np.int64)
+        guardian = np.full(len(corner_pt), -1, np.int64)
         for k in np.flatnonzero(hi > lo):  # set-up only: a few corners per junction
             cand = order[lo[k]:hi[k]]
-            d = x[st["bond_pt"][cand]] - x[g_pt[k]]
+            d = x[st["bond_pt"][cand]] - x[corner_pt[k]]
             d[:, 0] = min_image_np(d[:, 0], self.period)
             guardian[k] = cand[np.argmin(np.einsum("ij,ij->i", d, d))]
         keep = guardian >= 0
-        st["guard_key"] = (g_pt * nbod + g_body)[keep]
+        st["guard_key"] = (corner_pt * nbod + corner_body)[keep]
         st["guard_bond"] = guardian[keep]
 
     def _map_bonds(self, st):
