@@ -18,6 +18,8 @@ rigid bodies' masses): changing the order of an operation here changes the bits 
 * :func:`polygon_defect` / :func:`polygon_is_simple`: the simplicity test of the case loader
   (edges that cross *or touch*, an edge folding back onto the next one).
 * :func:`min_image`: minimum-image differences along a periodic axis.
+* :func:`edge_mask`: the points on an edge of a box (the edge loads of FEM and meshfree
+  bodies).
 """
 
 import numpy as np
@@ -32,6 +34,7 @@ __all__ = [
     "polygon_defect",
     "polygon_is_simple",
     "min_image",
+    "edge_mask",
 ]
 
 #: points times edges above which :func:`points_in_polygon` works in blocks of points
@@ -245,3 +248,38 @@ def min_image(dx, period):
     if period > 0.0:
         return dx - period * np.floor(dx / period + 0.5)
     return dx
+
+
+#: the edges of a box :func:`edge_mask` knows
+EDGES = ("top", "bottom", "left", "right")
+
+
+def edge_mask(x, edge, lo, hi, tol):
+    """Points within ``tol`` of an edge of the box ``[lo, hi]``, on its inner side.
+
+    The rule of the edge loads of FEM and meshfree bodies: ``y <= lo_y + tol`` at the bottom,
+    ``y >= hi_y - tol`` at the top, ``x <= lo_x + tol`` left, ``x >= hi_x - tol`` right.
+
+    Parameters
+    ----------
+    x : (n, 2) float, µm
+        The points (nodes or boundary points of one body, inside its box).
+    edge : {"top", "bottom", "left", "right"}
+    lo, hi : (2,) float, µm
+        The box's lower-left and upper-right corners (the body's bounding box).
+    tol : float, µm
+        How far from the edge a point may lie (half the distance between neighbouring nodes).
+
+    Returns
+    -------
+    (n,) bool
+    """
+    if edge == "bottom":
+        return x[:, 1] <= lo[1] + tol
+    if edge == "top":
+        return x[:, 1] >= hi[1] - tol
+    if edge == "left":
+        return x[:, 0] <= lo[0] + tol
+    if edge == "right":
+        return x[:, 0] >= hi[0] - tol
+    raise ValueError(f"unknown edge {edge!r} (edges: {', '.join(EDGES)})")

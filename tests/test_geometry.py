@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.geometry import (min_image, points_in_polygon, polygon_area, polygon_centroid,
+from hybrid.geometry import (edge_mask, min_image, points_in_polygon, polygon_area, polygon_centroid,
                              polygon_defect, polygon_is_simple, polygon_mass_properties,
                              triangle_area)
 
@@ -50,3 +50,15 @@ def test_min_image_wraps_into_half_periods():
     dx = np.array([-7.0, -2.0, 0.0, 2.0, 7.0])
     assert min_image(dx, 10.0).tolist() == [3.0, -2.0, 0.0, 2.0, -3.0]
     assert min_image(dx, 0.0) is dx
+
+
+def test_edge_mask_takes_the_points_within_tol_inside_each_edge():
+    # a 0.5 µm grid on [0, 2] x [0, 1]: each edge takes its own row or column of nodes
+    x = np.array([[i * 0.5, j * 0.5] for i in range(5) for j in range(3)])
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    for edge, axis, at in (("bottom", 1, 0.0), ("top", 1, 1.0), ("left", 0, 0.0), ("right", 0, 2.0)):
+        m = edge_mask(x, edge, lo, hi, 0.25)
+        assert m.tolist() == (x[:, axis] == at).tolist()
+    assert edge_mask(x, "top", lo, hi, 0.5).sum() == 10  # tol reaching the next row takes it
+    with pytest.raises(ValueError, match="unknown edge"):
+        edge_mask(x, "side", lo, hi, 0.25)

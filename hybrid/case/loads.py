@@ -8,12 +8,12 @@ normalised to ``{"index", "body", "edge", "kind", "value"}`` with ``"free"`` com
 """
 
 from hybrid.case.check import MISSING, as_real, as_real_or_free, check_keys, get_vec2
+from hybrid.geometry import EDGES
 
 __all__ = ["validate_loads", "LOAD_KINDS", "EDGES"]
 
 LOAD_KINDS = ("fix", "velocity", "velocity_table", "pressure", "force", "force_table",
               "damper", "damper_table")
-EDGES = ("top", "bottom", "left", "right")
 RIGID_ONLY = ("force", "force_table", "damper", "damper_table")
 DEFORMABLE_ONLY = ("pressure",)
 #: loads that impose the motion of a component (two of them may not act on the same one)

@@ -10,6 +10,7 @@ options of its own: its table is passed on unchanged. Reasons for the defaults:
 import copy
 
 from hybrid.case.check import check_keys, get_bool, get_choice, get_int, get_real
+from hybrid.geometry import EDGES
 
 __all__ = ["MESHFREE_DEFAULTS", "FEM_DEFAULTS", "body_options"]
 
@@ -24,8 +25,6 @@ MESHFREE_DEFAULTS = {
 
 #: options of an FEM body and their defaults (``grade_ratio``: 1.2 with a ``grade_edge``, else 1)
 FEM_DEFAULTS = {"grade_edge": None, "grade_ratio": None, "max_spacing": None, "parallel": False}
-
-EDGES = ("top", "bottom", "left", "right")
 
 
 def _meshfree(w, t):

@@ -10,26 +10,9 @@ load and its reaction is counted there.
 import numpy as np
 
 from hybrid.errors import CaseError
+from hybrid.geometry import EDGES, edge_mask
 
-__all__ = ["EDGES", "edge_node_mask", "flatten_loads"]
-
-EDGES = ("top", "bottom", "left", "right")
-
-
-def edge_node_mask(X, bbox, edge, spacing):
-    """Nodes within ``spacing / 2`` of an edge of the body's bounding box.
-
-    X : (n, 2) float, µm; bbox : (x0, y0, x1, y1); returns (n,) bool.
-    """
-    tol = 0.5 * spacing
-    x0, y0, x1, y1 = bbox
-    if edge == "bottom":
-        return X[:, 1] <= y0 + tol
-    if edge == "top":
-        return X[:, 1] >= y1 - tol
-    if edge == "left":
-        return X[:, 0] <= x0 + tol
-    return X[:, 0] >= x1 - tol
+__all__ = ["flatten_loads"]
 
 
 def _free(c):
@@ -109,7 +92,8 @@ def flatten_loads(loads, bodies, n_nodes):
         if b["periodic"] and edge in ("left", "right"):
             raise CaseError("a body spanning the period has no left or right edge",
                             table=table, key="edge", value=edge)
-        mask = edge_node_mask(b["X"], b["bbox"], edge, b["spacing"])
+        x0, y0, x1, y1 = b["bbox"]
+        mask = edge_mask(b["X"], edge, (x0, y0), (x1, y1), 0.5 * b["spacing"])
         nodes = b["offset"] + np.flatnonzero(mask)
         nodes = nodes[np.isin(nodes, b["facets"])]  # loads act on the outer boundary
         if len(nodes) == 0:

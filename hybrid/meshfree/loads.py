@@ -3,21 +3,9 @@
 import numpy as np
 
 from hybrid.errors import CaseError
+from hybrid.geometry import EDGES, edge_mask
 
 __all__ = ["compile_loads"]
-
-_EDGES = ("top", "bottom", "left", "right")
-
-
-def _edge_mask(x, edge, lo, hi, tol):
-    """Points of x (n, 2) within tol of the given edge of the box [lo, hi]."""
-    if edge == "bottom":
-        return np.abs(x[:, 1] - lo[1]) <= tol
-    if edge == "top":
-        return np.abs(x[:, 1] - hi[1]) <= tol
-    if edge == "left":
-        return np.abs(x[:, 0] - lo[0]) <= tol
-    return np.abs(x[:, 0] - hi[0]) <= tol
 
 
 def compile_loads(loads, bodies, node_X, body_node, b_x, body_bnd, segments, seg_body):
@@ -54,8 +42,8 @@ def compile_loads(loads, bodies, node_X, body_node, b_x, body_bnd, segments, seg
             raise CaseError("load on a body that is not a meshfree body", table=table, key="body", value=name)
         bi, h, lo, hi = bodies[name]
         edge = load.get("edge")
-        if edge not in _EDGES:
-            raise CaseError(f"edge must be one of {', '.join(_EDGES)}", table=table, key="edge", value=edge)
+        if edge not in EDGES:
+            raise CaseError(f"edge must be one of {', '.join(EDGES)}", table=table, key="edge", value=edge)
         kind = load.get("kind")
         value = load.get("value", load.get("rows"))
         sl = slice(body_node[bi], body_node[bi + 1])
@@ -65,13 +53,13 @@ def compile_loads(loads, bodies, node_X, body_node, b_x, body_bnd, segments, seg
             except (TypeError, ValueError):
                 raise CaseError("pressure must be a number (MPa)", table=table, key="pressure", value=value) from None
             sb = np.nonzero(seg_body == bi)[0]
-            bm = _edge_mask(b_x, edge, lo, hi, 0.5 * h)
+            bm = edge_mask(b_x, edge, lo, hi, 0.5 * h)
             on = sb[bm[segments[sb, 0]] & bm[segments[sb, 1]]]
             if len(on) == 0:
                 raise CaseError("no boundary segment on this edge", table=table, key="edge", value=edge)
             pres.extend((s, p, row) for s in on)
             continue
-        nodes = sl.start + np.nonzero(_edge_mask(node_X[sl], edge, lo, hi, 0.5 * h))[0]
+        nodes = sl.start + np.nonzero(edge_mask(node_X[sl], edge, lo, hi, 0.5 * h))[0]
         if kind == "fix":
             comps = value if isinstance(value, (list, tuple)) else [value]
             if not comps or any(c not in ("x", "y") for c in comps):
