@@ -48,7 +48,7 @@ def reference():
 def case(h, gp):
     comp = grains({"kind": "rectangle", "bounds": [0.0, 0.0, SIDE, SIDE]}, h, options={"gauss_points": gp})
     K = linear_stiffness(comp)
-    M = np.repeat(comp.node_m, 2)
+    M = np.repeat(comp.node_mass, 2)
     if K.shape[0] <= 3000:
         w = sl.eigh(K.toarray(), np.diag(M), eigvals_only=True, subset_by_index=[0, 5])
     else:
