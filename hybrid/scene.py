@@ -53,7 +53,7 @@ def _all_bodies(case):
     if case.generators:
         from .generate import expand
 
-        rng = np.random.default_rng(case.run.get("seed", 0))
+        rng = np.random.default_rng(case.run["seed"])
         for gen in case.generators:
             bodies.extend(expand(gen, case.run, rng))
     return bodies
@@ -74,11 +74,7 @@ def build_scene(case, extra_components=()):
     Scene
     """
     bodies = _all_bodies(case)
-    names = [b["name"] for b in bodies]
-    if len(set(names)) != len(names):
-        dup = sorted({n for n in names if names.count(n) > 1})[0]
-        raise CaseError("duplicate body name (generated names are <group>_<number>)",
-                        file=case.path, table="bodies", key="name", value=dup)
+    names = [b["name"] for b in bodies]  # distinct: load_case refuses what could repeat one
     group_names = sorted({b["group"] for b in bodies} | set(case.groups()))
     gid = {g: k for k, g in enumerate(group_names)}
     by_model = {}
@@ -89,7 +85,7 @@ def build_scene(case, extra_components=()):
     for li, ld in enumerate(case.loads):
         loads_by_model.setdefault(name_model[ld["body"]], []).append((li, ld))
 
-    threads = _use_threads(case.run.get("threads", 1))
+    threads = _use_threads(case.run["threads"])
     components = []
     body_component = [0] * len(bodies)
     n_points = 0
@@ -122,20 +118,20 @@ def build_scene(case, extra_components=()):
 
     comp_states = [c.init_state() for c in components]
     iface = Interface(components, comp_states, body_group, group_names, case.contacts,
-                      case.run.get("periodic_x"), threads=threads)
+                      case.run["periodic_x"], threads=threads)
     load_slots = [None] * len(case.loads)
     for ci, comp in enumerate(components):
         for row, ld in enumerate(comp.loads):
             load_slots[ld["index"]] = (ci, row)
 
-    dt = case.run.get("dt", "auto")
+    dt = case.run["dt"]
     model = Model(case=case, components=tuple(components), interface=iface, bodies=tuple(bodies),
                   body_names=tuple(names), body_component=tuple(body_component),
                   group_names=tuple(group_names), load_slots=tuple(load_slots),
                   omega2_bulk=tuple(c.omega2_bulk() for c in components), threads=threads,
                   dt_mode="auto" if dt == "auto" else "fixed",
                   dt_fixed=0.0 if dt == "auto" else float(dt),
-                  dt_safety=float(case.run.get("dt_safety", 0.5)))
+                  dt_safety=float(case.run["dt_safety"]))
     state = State()
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)
