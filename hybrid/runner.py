@@ -72,7 +72,7 @@ class _Signals:
 
 def _frame_times(run_table):
     duration = float(run_table["duration"])
-    interval = float(run_table.get("output_interval", duration / 100))
+    interval = float(run_table["output_interval"])
     n_frames = int(math.floor(duration / interval + 1e-9)) + 1
     times = interval * np.arange(n_frames)
     if times[-1] < duration * (1 - 1e-12):
@@ -150,7 +150,7 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
                             "it cannot be appended to a result file", ckpt)
         model, state = scene.model, scene.state
         old = pos.get("run", {})
-        if (old.get("dt") != run_table.get("dt") or old.get("dt_safety") != run_table.get("dt_safety")):
+        if (old.get("dt") != run_table["dt"] or old.get("dt_safety") != run_table["dt_safety"]):
             from .integrate import _choose_dt
 
             _choose_dt(model, state)  # the resumed run's own step from here on
@@ -168,8 +168,8 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
         prof = Profile()
     duration = float(run_table["duration"])
     frame_times = _frame_times(run_table)
-    ck_every = run_table.get("checkpoint_interval")
-    max_err = float(run_table.get("max_energy_error", 0.05))
+    ck_every = run_table["checkpoint_interval"]
+    max_err = float(run_table["max_energy_error"])
     wear = scaling = None
     with warnings.catch_warnings():
         if resume:  # set-up warnings were given when the run started
@@ -212,7 +212,7 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
     def position(frames):
         return {"frames": int(frames), "next_checkpoint": next_ck, "checkpoint_interval": ck_every,
                 "wall_time_s": wall_before + time.perf_counter() - wall0,
-                "run": {k: run_table.get(k) for k in ("dt", "dt_safety")},
+                "run": {k: run_table[k] for k in ("dt", "dt_safety")},
                 "scaling_warned": bool(scaling.warned) if scaling is not None else False,
                 "scaling_was_inside": bool(scaling.was_inside) if scaling is not None else False,
                 "energy_over": bool(over)}
