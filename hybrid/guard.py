@@ -188,7 +188,7 @@ def setup_warnings(model, state):
     if model.dt_mode == "auto" and not np.isfinite(state.dt_critical) and not model.case.contacts:
         # with contacts declared the step is estimated again at every neighbour-list rebuild,
         # as soon as bodies come near; without, nothing will ever bound it
-        cap = {"the output interval": run.get("output_interval", np.inf), "the duration": run["duration"]}
+        cap = {"the output interval": run["output_interval"], "the duration": run["duration"]}
         why, val = min(cap.items(), key=lambda kv: kv[1])
         if state.dt < val:
             why = "a quarter of the contact skin over the fastest speed"
