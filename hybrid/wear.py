@@ -61,7 +61,7 @@ class WearProbe:
     def __init__(self, model, state):
         case = model.case
         self.group = model.group_names.index(case.wear["group"])
-        self.eject = case.wear.get("eject_distance", 1.15)
+        self.eject = case.wear["eject_distance"]
         iface = model.interface
         self.period = iface.period or None
         bg = iface.body_group
