@@ -64,7 +64,7 @@ class ResultWriter:
         f.attrs["hybrid_version"] = version
         f.attrs["units"] = UNITS_LINE
         f.attrs["case"] = case.text
-        f.attrs["seed"] = int(case.run.get("seed", 0))
+        f.attrs["seed"] = int(case.run["seed"])
         f.create_dataset("time", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
         for k in ENERGY_KEYS:
             f.create_dataset(f"energy/{k}", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
@@ -79,7 +79,7 @@ class ResultWriter:
                                                dtype="f8", chunks=(64,) + shape)
                 self.rigid_ds.append(ds)
         self.node_ds = {}
-        fields = case.output.get("fields", [])
+        fields = case.output["fields"]
         for comp, cs in zip(model.components, state.comp):
             if not comp.deformable:
                 continue
@@ -116,7 +116,7 @@ class ResultWriter:
         g.create_dataset("estimates", (0, len(LIMIT_TERMS)), maxshape=(None, len(LIMIT_TERMS)),
                          dtype="i8", chunks=(256, len(LIMIT_TERMS)))
         g.create_dataset("bound", (0,), maxshape=(None,), dtype=h5py.string_dtype(), chunks=(256,))
-        self.contacts = bool(case.output.get("contacts", False))
+        self.contacts = bool(case.output["contacts"])
         if self.contacts:
             f.create_dataset("contacts/offset", data=np.zeros(1, np.int64), maxshape=(None,), chunks=(256,))
             f.create_dataset("contacts/position", (0, 2), maxshape=(None, 2), dtype="f8", chunks=(4096, 2))
@@ -197,7 +197,7 @@ class ResultWriter:
                 _grow(ds["angular_velocity"], u[b, 2])
                 _grow(ds["force"], fi[b, :2])
         if self.node_ds:
-            fields = self.model.case.output.get("fields", [])
+            fields = self.model.case.output["fields"]
             for comp, cs in zip(self.model.components, state.comp):
                 if comp.deformable:
                     out = comp.node_output(cs, fields)
