@@ -85,16 +85,13 @@ def _estimate(model, state):
 
 def _stiffest_record(model, ci, rec):
     """(body, point, law) of the candidate spring with the largest single-spring omega^2 on
-    component ``ci`` (``f k w``, the pair share f = 1 + sqrt(w_other / w_self))."""
+    component ``ci`` (``f k w``, f the pair share of ``Interface.contact_records``)."""
     if not rec.get("count"):
         return -1, -1, -1
     comp_of = np.asarray(model.body_component, np.int64)
     k = np.maximum(rec["k_n"], rec["k_t"])
-    aw, bw = rec["a_w"], rec["b_w"]
-    fa = 1.0 + np.sqrt(np.divide(bw, aw, out=np.zeros_like(aw), where=aw > 0))
-    fb = 1.0 + np.sqrt(np.divide(aw, bw, out=np.zeros_like(bw), where=bw > 0))
-    wa = np.where(comp_of[rec["a_body"]] == ci, fa * k * aw, -1.0)
-    wb = np.where(comp_of[rec["b_body"]] == ci, fb * k * bw, -1.0)
+    wa = np.where(comp_of[rec["a_body"]] == ci, rec["a_share"] * k * rec["a_w"], -1.0)
+    wb = np.where(comp_of[rec["b_body"]] == ci, rec["b_share"] * k * rec["b_w"], -1.0)
     ia, ib = int(np.argmax(wa)), int(np.argmax(wb))
     if max(wa[ia], wb[ib]) < 0.0:
         return -1, -1, -1

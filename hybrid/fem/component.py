@@ -379,10 +379,7 @@ class FemComponent(Component):
             mine = np.isin(rec[f"{side}_body"], self.body_index)
             if not mine.any():
                 continue
-            ws = rec[f"{side}_w"][mine]
-            wo = rec["b_w" if side == "a" else "a_w"][mine]
-            f = 1.0 + np.sqrt(np.divide(wo, ws, out=np.zeros_like(ws), where=ws > 0))
-            kk = f * k[mine] * ws
+            kk = rec[f"{side}_share"][mine] * k[mine] * rec[f"{side}_w"][mine]
             if side == "a":
                 pts.append(rec["a_point"][mine])
                 vals.append(kk)

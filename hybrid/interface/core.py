@@ -13,6 +13,7 @@ that no point moves more than ``skin / 4`` in one step.
 
 import numpy as np
 
+from ..geometry import min_image
 from ..kernels.bonds import bond_forces, bond_forces_parallel
 from ..kernels.contact_forces import mohr_coulomb_forces
 from ..kernels.contact_geometry import CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry
@@ -51,7 +52,9 @@ class Interface:
         self.components = components
         offs = [0]
         for c in components:
-            c.point_offset = offs[-1]
+            if c.point_offset != offs[-1]:  # the scene builds each component at its offset
+                raise ValueError(f"component {c.kind!r} was built at point offset {c.point_offset}, "
+                                 f"its points start at {offs[-1]}")
             offs.append(offs[-1] + c.n_boundary)
         self.offsets = offs
         n = offs[-1]
@@ -61,15 +64,14 @@ class Interface:
         self.seg = cat([c.boundary_segments + c.point_offset for c in components], np.int64, (0, 2)).reshape(-1, 2)
         self.pt_inv_mass = cat([c.boundary_inv_mass for c in components], float, 0)
         self.pt_rigid = cat([c.boundary_rigid for c in components], bool, 0)
-        self.pt_weight = cat([c.boundary_weight if getattr(c, "boundary_weight", None) is not None
+        self.pt_weight = cat([c.boundary_weight if c.boundary_weight is not None
                               else np.ones(c.n_boundary) for c in components], float, 0)
         self.body_group = np.asarray(body_group, np.int64)
         self.pt_group = self.body_group[self.pt_body] if n else np.zeros(0, np.int64)
         nbod = len(self.body_group)
         self.body_mass = np.zeros(nbod)
         for c in components:
-            if hasattr(c, "mass"):
-                self.body_mass[c.body_index] = c.mass[:, 0]
+            self.body_mass[c.body_index] = c.body_mass
         self.seg_of_a = np.full(n, -1, np.int64)
         self.seg_of_b = np.full(n, -1, np.int64)
         self.seg_of_a[self.seg[:, 0]] = np.arange(len(self.seg))
@@ -181,7 +183,7 @@ class Interface:
         for k in np.flatnonzero(hi > lo):  # set-up only: a few corners per junction
             cand = order[lo[k]:hi[k]]
             d = x[st["bond_pt"][cand]] - x[corner_pt[k]]
-            d[:, 0] = min_image_np(d[:, 0], self.period)
+            d[:, 0] = min_image(d[:, 0], self.period)
             guardian[k] = cand[np.argmin(np.einsum("ij,ij->i", d, d))]
         keep = guardian >= 0
         st["guard_key"] = (corner_pt * nbod + corner_body)[keep]
@@ -263,7 +265,7 @@ class Interface:
             self.seg_half0 = np.zeros(len(self.seg))
             return
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
-        d[:, 0] = min_image_np(d[:, 0], self.period)
+        d[:, 0] = min_image(d[:, 0], self.period)
         slen = np.linalg.norm(d, axis=1)
         self.seg_half0 = 0.5 * slen  # the contact tributary's reference lengths
         sb = self.pt_body[self.seg[:, 0]]
@@ -280,8 +282,8 @@ class Interface:
         nxt = self.seg[self.seg_of_a, 1]
         d1 = x - x[prev]
         d2 = x[nxt] - x
-        d1[:, 0] = min_image_np(d1[:, 0], self.period)
-        d2[:, 0] = min_image_np(d2[:, 0], self.period)
+        d1[:, 0] = min_image(d1[:, 0], self.period)
+        d2[:, 0] = min_image(d2[:, 0], self.period)
         cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
         dot = np.einsum("ij,ij->i", d1, d2)
         n1 = np.linalg.norm(d1, axis=1)
@@ -325,7 +327,7 @@ class Interface:
         cnt = np.zeros(1, np.int64)
         x = st["x"]
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
-        d[:, 0] = min_image_np(d[:, 0], self.period)
+        d[:, 0] = min_image(d[:, 0], self.period)
         lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
         # a point in contact keeps its reach however deep it has gone (a contact in progress
         # is never dropped by a rebuild)
@@ -419,6 +421,9 @@ class Interface:
         Returns a dict: ``count``; ``a_point, a_body, b_body, b_point0, b_point1`` (int64);
         ``xi``; ``a_x, x_c, normal`` (count, 2); ``k_n, k_t`` (N/m/µm: law stiffness times the
         point's tributary length); ``a_w, b_w`` translational inverse masses of the two sides;
+        ``a_share, b_share`` the factor ``1 + sqrt(w_other / w_self)`` (1 where ``w_self`` is 0)
+        by which each side takes the pair's stiffness, so that the sum of the two sides' bounds
+        bounds the coupled stiffness (exact for a body on a fixed one and for equal bodies);
         ``law`` the index of each record's contact law (its ``[[contacts]]`` entry).
         """
         gpt = st.get("grp_pt", np.zeros(0, np.int64))
@@ -437,8 +442,9 @@ class Interface:
         a1 = self.seg[seg_, 1]
         xc = np.clip(xi, 0.0, 1.0)
         dseg = x[a1] - x[a0]
-        dseg[:, 0] = min_image_np(dseg[:, 0], self.period)
+        dseg[:, 0] = min_image(dseg[:, 0], self.period)
         law = self.pair_law[self.pt_group[gpt], self.pt_group[a0]]
+        aw = self.pt_inv_mass[gpt]
         wb = (1 - xc) * self.pt_inv_mass[a0] + xc * self.pt_inv_mass[a1]
         rec.update({
             "a_point": gpt, "a_body": self.pt_body[gpt], "b_body": st["grp_body"],
@@ -447,13 +453,14 @@ class Interface:
             # a frictionless law has no tangential spring
             "k_n": self.law_kn[law] * trib,
             "k_t": np.where((self.law_mu[law] > 0) | self.law_is_czm[law], self.law_kt[law], 0.0) * trib,
-            "a_w": self.pt_inv_mass[gpt], "b_w": wb, "law": law,
+            "a_w": aw, "b_w": wb, "law": law,
+            "a_share": _share(aw, wb), "b_share": _share(wb, aw),
         })
         return rec
 
 
-def min_image_np(dx, period):
-    """Minimum-image x-differences (numpy), ``period`` 0 for none."""
-    if period > 0.0:
-        return dx - period * np.floor(dx / period + 0.5)
-    return dx
+def _share(w_self, w_other):
+    """``1 + sqrt(w_other / w_self)``, 1 where ``w_self`` is 0: the share of a contact pair's
+    stiffness that the time-step estimate gives the side of inverse mass ``w_self``."""
+    return 1.0 + np.sqrt(np.divide(w_other, w_self, out=np.zeros_like(w_self), where=w_self > 0))
+

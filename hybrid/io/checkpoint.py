@@ -29,6 +29,8 @@ def checkpoint_path(result_path):
 #: 3: meshfree states carry body_ejected, bonded interfaces their corner guards
 #: 4: the runner position (attribute "runner"), the wear probe's radius and sample_step,
 #:    what bounds the step (group "timestep")
+#: 5: one prefix for the candidate groups (grp_*), bond_ptan, the contact length per body
+#:    (body_contact_len) and the meshfree imposed mask in the state
 _SCHEMA = 5
 
 
@@ -159,8 +161,4 @@ def load_checkpoint(path, case=None):
     state.dt_critical = sc.pop("dt_critical")
     state.dt_min = sc.pop("dt_min")
     state.ledger = {k.split("/", 1)[1]: v for k, v in sc.items()}
-    # arrays the interface keeps aside for speed are rebuilt from the restored state
-    iface = scene.model.interface
-    if iface.active:
-        iface.body_clen = np.zeros(len(iface.body_group))
     return type(scene)(scene.model, state, runner)

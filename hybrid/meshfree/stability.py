@@ -70,9 +70,7 @@ def point_stiffness(comp, rec):
         return k
     off = comp.point_offset
     kk = np.maximum(rec["k_n"], rec["k_t"])
-    aw, bw = rec["a_w"], rec["b_w"]
-    fa = 1.0 + np.sqrt(np.divide(bw, aw, out=np.zeros_like(aw), where=aw > 0))
-    fb = 1.0 + np.sqrt(np.divide(aw, bw, out=np.zeros_like(bw), where=bw > 0))
+    fa, fb = rec["a_share"], rec["b_share"]
     for pts, wt, f in ((rec["a_point"], np.ones_like(kk), fa), (rec["b_point0"], 1.0 - rec["xi"], fb),
                        (rec["b_point1"], rec["xi"], fb)):
         loc = pts - off

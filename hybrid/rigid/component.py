@@ -270,9 +270,7 @@ class RigidComponent(Component):
             if not np.any(m):
                 continue
             k_loc = lb[m]
-            w_self = rec[f"{side}_w"][m]
-            w_other = rec["b_w" if side == "a" else "a_w"][m]
-            f = 1.0 + np.sqrt(np.divide(w_other, w_self, out=np.zeros_like(w_self), where=w_self > 0))
+            f = rec[f"{side}_share"][m]
             r = rec["a_x" if side == "a" else "x_c"][m] - q[k_loc, :2]
             nrm = rec["normal"][m]
             tng = np.column_stack([-nrm[:, 1], nrm[:, 0]])
