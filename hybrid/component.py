@@ -163,3 +163,33 @@ class Component(ABC):
     def node_cells(self):
         """{group: {"cells", "cell_type", "body", "body_names"}} of its deformable groups."""
         return {}
+
+    # --- the instability guard (hybrid/guard.py) ----------------------------------
+    #: state keys of its node (rigid: body) arrays: (position-like, velocity, force); the
+    #: guard names the largest velocity and force, and the row of a non-finite value
+    node_keys = ()
+
+    def row_bodies(self):
+        """(n_rows,) int64: the global body of each row of its ``node_keys`` arrays."""
+        return np.zeros(0, np.int64)
+
+    def describe_row(self, row):
+        """``"body 'name' node k"`` (k counted within the body) of a row of its node arrays."""
+        rb = self.row_bodies()
+        if row >= len(rb):
+            return f"{self.kind} row {row}"
+        b = int(rb[row])
+        first = int(np.flatnonzero(rb == b)[0])
+        return f"body {self._name_of(b)!r} node {row - first}"
+
+    def _name_of(self, global_body):
+        return self.body_names[int(np.flatnonzero(self.body_index == global_body)[0])]
+
+    def inverted(self, st):
+        """True when the last step flagged inverted material (J <= 0); a few integer reads."""
+        return False
+
+    def inversion(self, st):
+        """Where the material is inverted (a phrase for the guard's message), or None when
+        no point is inverted any more (the flag came from a non-finite state)."""
+        return None

@@ -32,43 +32,17 @@ class StabilityWarning(UserWarning):
     """A set-up choice that puts the run at risk (a fixed step above the critical step)."""
 
 
-# the node arrays of each component kind: (position-like, velocity, force) state keys
-_KEYS = {"rigid": ("q", "u", "f_if"), "fem": ("node_x", "node_v", "node_f"),
-         "meshfree": ("node_u", "node_v", "node_f")}
-
-
-def _row_bodies(comp):
-    """(n_rows,) global body index of every row of the component's node arrays."""
-    if comp.kind == "rigid":
-        return np.asarray(comp.body_index, np.int64)
-    if comp.kind == "meshfree":
-        return np.repeat(comp.body_index, np.diff(comp.body_node)).astype(np.int64)
-    if comp.kind == "fem":
-        out = np.zeros(comp.n_nodes, np.int64)
-        for k, b in enumerate(comp.bodies):
-            out[b["offset"]:b["offset"] + b["n_nodes"]] = comp.body_index[k]
-        return out
-    return None
-
-
 def locate(model, ci, row):
     """``"body 'name' node k"`` of row ``row`` of component ``ci``'s node arrays."""
-    comp = model.components[ci]
-    rb = _row_bodies(comp)
-    if rb is None or row >= len(rb):
-        return f"{comp.kind} row {row}"
-    b = int(rb[row])
-    first = int(np.flatnonzero(rb == b)[0])
-    name = model.body_names[b]
-    return f"body {name!r}" if comp.kind == "rigid" else f"body {name!r} node {row - first}"
+    return model.components[ci].describe_row(row)
 
 
 def _largest(model, state, which):
     """(value, where) of the largest finite row norm of the velocities (1) or forces (2)."""
     best, where = 0.0, "nowhere"
     for ci, (comp, cs) in enumerate(zip(model.components, state.comp)):
-        keys = _KEYS.get(comp.kind)
-        if keys is None or keys[which] not in cs:
+        keys = comp.node_keys
+        if not keys or keys[which] not in cs:
             continue
         a = np.asarray(cs[keys[which]], float)
         if a.ndim != 2 or not len(a):
@@ -95,20 +69,6 @@ def _fail(model, state, what):
                            + _context(model, state))
 
 
-def _inverted_fem(comp, cs):
-    """(element, body row) of the first inverted neo-Hookean element, or None."""
-    x = cs["node_x"]
-    for g in comp._nh_groups:
-        nodes, dNdX = g["nodes"], g["dNdX"]
-        u = x[nodes] - comp.node_X[nodes]  # (E, a, 2)
-        F = np.einsum("eai,eqaj->eqij", u, dNdX) + np.eye(2)
-        J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
-        bad = np.flatnonzero(np.any((J <= 0.0) & np.isfinite(J), axis=1))
-        if len(bad):
-            return int(bad[0]), int(nodes[bad[0], 0])
-    return None
-
-
 def _check_finite(model, state):
     """Raise `InstabilityError` naming the first non-finite array, row, body and node."""
     for ci, (comp, cs) in enumerate(zip(model.components, state.comp)):
@@ -117,7 +77,7 @@ def _check_finite(model, state):
                 continue
             flat = a.reshape(len(a), -1) if a.ndim and len(a) else a.reshape(1, -1)
             bad = np.flatnonzero(~np.all(np.isfinite(flat), axis=1))
-            where = (locate(model, ci, int(bad[0])) if key in _KEYS.get(comp.kind, ())
+            where = (locate(model, ci, int(bad[0])) if key in comp.node_keys
                      else f"{comp.kind} array {key!r}")
             _fail(model, state, f"non-finite {key} in {where} ({len(bad)} rows)")
     iface = model.interface
@@ -132,23 +92,14 @@ def _check_finite(model, state):
 def check_step(model, state):
     """Raise `InstabilityError` if a component flagged inverted material in the last step
     (or, when the flag comes from a NaN, name the non-finite array)."""
-    flagged = any((comp.kind == "meshfree" and cs["_bad"][0]) or (comp.kind == "fem" and cs["inverted"][0])
-                  for comp, cs in zip(model.components, state.comp))
-    if not flagged:
+    if not any(comp.inverted(cs) for comp, cs in zip(model.components, state.comp)):
         return
     # an inverted point first (the cause; its NaN stress spreads in the same step), then a
     # non-finite state (a flag raised by NaN positions)
-    for ci, (comp, cs) in enumerate(zip(model.components, state.comp)):
-        if comp.kind == "meshfree" and cs["_bad"][0]:
-            gp = comp.gauss_inverted(cs)
-            if gp is not None:
-                _fail(model, state, f"meshfree material inverted (J <= 0) at {int(cs['_bad'][0])} "
-                      f"Gauss points (first in body {model.body_names[gp[1]]!r}, Gauss point {gp[0]})")
-        if comp.kind == "fem" and cs["inverted"][0]:
-            hit = _inverted_fem(comp, cs)
-            if hit is not None:
-                _fail(model, state, f"FEM element inverted (J <= 0): element {hit[0]}, at "
-                      f"{locate(model, ci, hit[1])}")
+    for comp, cs in zip(model.components, state.comp):
+        where = comp.inversion(cs) if comp.inverted(cs) else None
+        if where is not None:
+            _fail(model, state, where)
     _check_finite(model, state)
     _fail(model, state, "inverted material flagged (J <= 0) where the state is now finite")
 

@@ -85,9 +85,7 @@ class SpringWheel(Component):
             for p in pts:
                 loc = p - off
                 m = (loc >= 0) & (loc < len(self.m))
-                w_self = rec[f"{side}_w"][m]
-                w_other = rec["b_w" if side == "a" else "a_w"][m]
-                f = 1.0 + np.sqrt(np.divide(w_other, w_self, out=np.zeros_like(w_self), where=w_self > 0))
+                f = rec[f"{side}_share"][m]
                 np.add.at(acc, loc[m], f * (rec["k_n"][m] + rec["k_t"][m]))
         return float(np.max(acc / self.m))
 

@@ -404,6 +404,29 @@ class FemComponent(Component):
         """Largest mass-proportional damping rate (1/µs)."""
         return float(self.node_damping.max()) if self.n_nodes else 0.0
 
+    # ----------------------------------------------------------------- the guard
+    node_keys = ("node_x", "node_v", "node_f")
+
+    def row_bodies(self):
+        return np.repeat(self.body_index, np.diff(self.body_node_offset)).astype(np.int64)
+
+    def inverted(self, st):
+        return bool(st["inverted"][0])
+
+    def inversion(self, st):
+        """The first inverted neo-Hookean element (numpy, called once when the flag is up)."""
+        x = st["node_x"]
+        for g in self._nh_groups:
+            nodes, dNdX = g["nodes"], g["dNdX"]
+            u = x[nodes] - self.node_X[nodes]  # (E, a, 2)
+            F = np.einsum("eai,eqaj->eqij", u, dNdX) + np.eye(2)
+            J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+            bad = np.flatnonzero(np.any((J <= 0.0) & np.isfinite(J), axis=1))
+            if len(bad):
+                return (f"FEM element inverted (J <= 0): element {int(bad[0])}, at "
+                        f"{self.describe_row(int(nodes[bad[0], 0]))}")
+        return None
+
     # ----------------------------------------------------------------- output
     def energies(self, st):
         """``(kinetic, elastic)`` in µJ/m."""

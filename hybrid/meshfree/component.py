@@ -414,6 +414,21 @@ class MeshfreeComponent(Component):
 
         return node_cells(self)
 
+    node_keys = ("node_u", "node_v", "node_f")
+
+    def row_bodies(self):
+        return np.repeat(self.body_index, np.diff(self.body_node)).astype(np.int64)
+
+    def inverted(self, st):
+        return bool(st["_bad"][0])
+
+    def inversion(self, st):
+        gp = self.gauss_inverted(st)
+        if gp is None:
+            return None
+        return (f"meshfree material inverted (J <= 0) at {int(st['_bad'][0])} Gauss points (first in "
+                f"body {self._name_of(gp[1])!r}, Gauss point {gp[0]})")
+
     def gauss_inverted(self, st):
         """(Gauss point within its body, global body) of the first Gauss point with J <= 0,
         or None (the instability guard's report; numpy, called once when the flag is up)."""

@@ -287,6 +287,16 @@ class RigidComponent(Component):
         """(n_bodies,) float: the mass of each body (`Component.body_mass`)."""
         return self.mass[:, 0]
 
+    node_keys = ("q", "u", "f_if")
+
+    def row_bodies(self):
+        return np.asarray(self.body_index, np.int64)
+
+    def describe_row(self, row):
+        if row >= self.n_bodies:
+            return f"{self.kind} row {row}"
+        return f"body {self.body_names[row]!r}"
+
     def _lookup(self, global_body):
         """Local body index of each global one, -1 for the bodies of other components."""
         lut = self._local_of

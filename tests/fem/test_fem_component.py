@@ -176,5 +176,6 @@ def test_fem_omega2_contact_from_interface_records():
     rec = {"count": 1, "a_body": np.array([0]), "b_body": np.array([7]),
            "a_point": np.array([3]), "b_point0": np.array([9]), "b_point1": np.array([10]),
            "xi": np.array([0.5]), "k_n": np.array([100.0]), "k_t": np.array([0.0]),
-           "a_w": np.array([1.0 / c.node_mass[b]]), "b_w": np.array([0.0])}
+           "a_w": np.array([1.0 / c.node_mass[b]]), "b_w": np.array([0.0]),
+           "a_share": np.array([1.0]), "b_share": np.array([1.0])}  # against a fixed body
     assert c.omega2_contact(c.init_state(), rec) == pytest.approx(100.0 / c.node_mass[b])
