@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from .geometry import min_image
+
 __all__ = ["plot_case", "plot_scene", "periodic_copies"]
 
 
@@ -70,8 +72,7 @@ def plot_scene(scene, ax=None, title=None):
     if x is not None and len(iface.seg):
         a, b = iface.seg[:, 0], iface.seg[:, 1]
         d = x[b] - x[a]
-        if period:
-            d[:, 0] -= period * np.floor(d[:, 0] / period + 0.5)
+        d[:, 0] = min_image(d[:, 0], period or 0.0)
         xa = x[a].copy()
         if period:
             xa[:, 0] -= period * np.floor(xa[:, 0] / period)

@@ -5,6 +5,8 @@ import os
 
 import numpy as np
 
+from hybrid.verify.impacts import crossing_time  # noqa: F401  (the tests' import)
+
 
 def rigid_case(bodies, contacts, duration=1e-3, dt="auto", dt_safety=0.1, output_interval=None,
                periodic_x=None, loads=(), density=2700.0, gravity=(0.0, 0.0), output=None):
@@ -30,13 +32,6 @@ def rigid_case(bodies, contacts, duration=1e-3, dt="auto", dt_safety=0.1, output
 
 def mc(a, b, k_n=1e6, mu=0.3, **kw):
     return dict({"between": [a, b], "law": "mohr-coulomb", "k_n": k_n, "mu": mu}, **kw)
-
-
-def crossing_time(t, y, level):
-    """Times where y crosses level, linearly interpolated (first axis)."""
-    s = np.sign(y - level)
-    k = np.flatnonzero(s[1:] != s[:-1])
-    return t[k] + (level - y[k]) * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
 
 
 def _first_value_difference(a, b):

@@ -7,8 +7,6 @@ Area, mass properties and the point-in-polygon test are those of `hybrid/geometr
 import numpy as np
 
 from hybrid.geometry import points_in_polygon, polygon_area
-# hybrid/rigid/component.py reads the mass properties through this module
-from hybrid.geometry import polygon_mass_properties  # noqa: F401
 
 __all__ = [
     "shape_polygon",
