@@ -27,6 +27,7 @@ import numpy as np
 __all__ = [
     "cross2",
     "polygon_area",
+    "shape_polygon",
     "polygon_centroid",
     "polygon_mass_properties",
     "triangle_area",
@@ -69,6 +70,38 @@ def polygon_area(p):
     p = np.asarray(p, dtype=float)
     x, y = p[:, 0], p[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def shape_polygon(shape):
+    """Vertices of a normalised case shape (polygon, rectangle or disc), counter-clockwise.
+
+    Parameters
+    ----------
+    shape : dict
+        ``{"kind": "polygon", "vertices": [[x, y], ...]}``, ``{"kind": "rectangle",
+        "bounds": [x0, y0, x1, y1]}`` or ``{"kind": "disc", "center": [x, y], "radius": r,
+        "sides": n}`` (the forms of ``load_case``, docs/case-format.md).
+
+    Returns
+    -------
+    (n, 2) float, µm, C-contiguous.  A disc is the regular n-gon inscribed in the circle.
+    """
+    kind = shape["kind"]
+    if kind == "polygon":
+        v = np.asarray(shape["vertices"], dtype=np.float64)
+    elif kind == "rectangle":
+        x0, y0, x1, y1 = (float(b) for b in shape["bounds"])
+        v = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+    elif kind == "disc":
+        n = int(shape["sides"])
+        a = 2.0 * np.pi * np.arange(n) / n
+        c = np.asarray(shape["center"], dtype=np.float64)
+        v = c + float(shape["radius"]) * np.column_stack([np.cos(a), np.sin(a)])
+    else:
+        raise ValueError(f"no polygon for shape kind {kind!r}")
+    if polygon_area(v) < 0:
+        v = v[::-1].copy()
+    return np.ascontiguousarray(v)
 
 
 def polygon_centroid(p):

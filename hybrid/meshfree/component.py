@@ -36,7 +36,7 @@ def _cache_key(shape, spacing, options, period):
     """Key of a grain's tables up to a translation (identical grains share set-up work)."""
     if period is not None:
         return None
-    from hybrid.meshfree.geometry import shape_polygon
+    from hybrid.geometry import shape_polygon
 
     v = shape_polygon(shape)
     rel = np.round((v - v[0]) / spacing, 9)
@@ -120,7 +120,7 @@ class MeshfreeComponent(Component):
             h = float(body["node_spacing"])
             if not h > 0:
                 raise CaseError("node_spacing must be positive", table=table, key="node_spacing", value=h)
-            from hybrid.meshfree.geometry import shape_polygon
+            from hybrid.geometry import shape_polygon
 
             verts = shape_polygon(body["shape"])
             lo, hi = verts.min(axis=0), verts.max(axis=0)

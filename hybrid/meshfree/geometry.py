@@ -7,10 +7,9 @@ runs inside a time step).
 import numpy as np
 from scipy.spatial import Delaunay
 
-from hybrid.geometry import points_in_polygon, polygon_area
+from hybrid.geometry import points_in_polygon
 
 __all__ = [
-    "shape_polygon",
     "contour_nodes",
     "interior_nodes",
     "triangulate",
@@ -41,38 +40,6 @@ GAUSS_RULES = {
         np.array([0.109951743655322] * 3 + [0.223381589678011] * 3),
     ),
 }
-
-
-def shape_polygon(shape):
-    """Vertices of a body's outline, counter-clockwise.
-
-    Parameters
-    ----------
-    shape : dict
-        ``{"kind": "polygon", "vertices": [[x, y], ...]}``, ``{"kind": "rectangle",
-        "bounds": [x0, y0, x1, y1]}`` or ``{"kind": "disc", "center": [x, y], "radius": r,
-        "sides": n}``.
-
-    Returns
-    -------
-    (n, 2) float, µm
-    """
-    kind = shape["kind"]
-    if kind == "polygon":
-        v = np.asarray(shape["vertices"], dtype=np.float64)
-    elif kind == "rectangle":
-        x0, y0, x1, y1 = (float(b) for b in shape["bounds"])
-        v = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-    elif kind == "disc":
-        n = int(shape.get("sides", 64))
-        a = 2.0 * np.pi * np.arange(n) / n
-        c = np.asarray(shape["center"], dtype=np.float64)
-        v = c + float(shape["radius"]) * np.column_stack([np.cos(a), np.sin(a)])
-    else:
-        raise ValueError(f"unknown shape kind {kind!r}")
-    if polygon_area(v) < 0:
-        v = v[::-1].copy()
-    return np.ascontiguousarray(v)
 
 
 def contour_nodes(vertices, spacing):

@@ -2,12 +2,12 @@
 
 import numpy as np
 
+from hybrid.geometry import shape_polygon
 from hybrid.meshfree.geometry import (
     boundary_chains,
     boundary_quadrature,
     gauss_points,
     interior_nodes,
-    shape_polygon,
     triangulate,
 )
 from hybrid.meshfree.shape import consistent_correction, mls_tables, support_radii
@@ -30,7 +30,7 @@ def grain_tables(shape, spacing, options, period=None):
     Parameters
     ----------
     shape : dict
-        Normalised shape (see `hybrid.meshfree.geometry.shape_polygon`).
+        Normalised shape (see `hybrid.geometry.shape_polygon`).
     spacing : float, µm
     options : dict
         Validated options (`hybrid.meshfree.options.meshfree_options`).

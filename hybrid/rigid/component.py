@@ -4,11 +4,11 @@ import numpy as np
 
 from ..component import Component
 from ..errors import CaseError
-from ..geometry import polygon_mass_properties
+from ..geometry import polygon_mass_properties, shape_polygon
 from ..kernels.rigid import rigid_boundary_kinematics, rigid_drift, rigid_kick, rigid_scatter
 from ..tables import eval_table, table_arrays
 from ..units import acceleration_to_internal, density_to_internal
-from .geometry import sample_chain, sample_contour, shape_polygon
+from .geometry import sample_chain, sample_contour
 
 __all__ = ["RigidComponent", "periodic_chains"]
 

@@ -6,44 +6,14 @@ Area, mass properties and the point-in-polygon test are those of `hybrid/geometr
 
 import numpy as np
 
-from hybrid.geometry import points_in_polygon, polygon_area
+from hybrid.geometry import points_in_polygon
 
 __all__ = [
-    "shape_polygon",
     "sample_contour",
     "sample_chain",
     "polygons_overlap",
     "triangulate_polygon",
 ]
-
-
-def shape_polygon(shape):
-    """Vertices of a normalised case shape (polygon, rectangle or disc n-gon).
-
-    Parameters
-    ----------
-    shape : dict
-        ``{"kind": "polygon", "vertices": ...}``, ``{"kind": "rectangle", "bounds": [x0, y0, x1, y1]}``
-        or ``{"kind": "disc", "center": [x, y], "radius": r, "sides": n}``.
-
-    Returns
-    -------
-    (n, 2) float, µm, counter-clockwise.  A disc is the regular n-gon inscribed in the circle.
-    """
-    kind = shape["kind"]
-    if kind == "polygon":
-        v = np.asarray(shape["vertices"], dtype=float)
-        return v if polygon_area(v) > 0 else v[::-1].copy()
-    if kind == "rectangle":
-        x0, y0, x1, y1 = (float(c) for c in shape["bounds"])
-        return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-    if kind == "disc":
-        c = np.asarray(shape["center"], dtype=float)
-        r = float(shape["radius"])
-        n = int(shape.get("sides", 64))
-        a = 2.0 * np.pi * np.arange(n) / n
-        return c + r * np.column_stack([np.cos(a), np.sin(a)])
-    raise ValueError(f"no polygon for shape kind {kind!r}")
 
 
 def sample_chain(p0, p1, spacing):

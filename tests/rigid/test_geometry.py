@@ -7,7 +7,8 @@ from scipy.spatial import ConvexHull
 
 from hybrid.geometry import polygon_area, polygon_mass_properties
 from hybrid.rigid.component import periodic_chains
-from hybrid.rigid.geometry import polygons_overlap, sample_contour, shape_polygon
+from hybrid.geometry import shape_polygon
+from hybrid.rigid.geometry import polygons_overlap, sample_contour
 
 
 def _random_convex(rng, n=12, scale=10.0, shift=50.0):

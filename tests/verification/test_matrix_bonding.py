@@ -5,7 +5,7 @@ import pytest
 
 import hybrid
 from hybrid.generate.metrics import bonded_fraction
-from hybrid.rigid.geometry import shape_polygon
+from hybrid.geometry import shape_polygon
 
 
 def matrix_case(L=20.0, model="rigid"):

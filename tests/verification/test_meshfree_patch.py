@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from hybrid.meshfree.geometry import _segment_distance, shape_polygon
+from hybrid.geometry import shape_polygon
+from hybrid.meshfree.geometry import _segment_distance
 from tests.meshfree.meshfree_cases import grains
 
 SHAPES = [
