@@ -1,4 +1,4 @@
-"""Surface profile of a set of polygons and its roughness moments (PHYSICS.md section 6).
+"""Surface profile of a set of polygons and its roughness moments (docs/physics.md section 9, the wear probe; docs/generators.md, the initial roughness).
 
 The matrix lies above the debris, so the surface facing the debris is the *lower* envelope
 of the grains: at each x, ``z(x) = -min y`` over every material point of every polygon

@@ -1,4 +1,4 @@
-"""HDF5 result files, schema v1 (CASE_FORMAT.md): written frame by frame, crash-safe.
+"""HDF5 result files, schema v1 (docs/case-format.md): written frame by frame, crash-safe.
 
 Every dataset exists from the start and grows along its first axis; the file is flushed
 after every frame.  It is written in the HDF5 1.8 file format (``libver="v108"``) without
