@@ -1,4 +1,7 @@
-"""Surface profile of a set of polygons and its roughness moments (docs/physics.md section 9, the wear probe; docs/generators.md, the initial roughness).
+"""Surface profile of a set of polygons and its roughness moments.
+
+The wear probe's use is docs/physics.md section 9; the initial roughness of a generated
+sample, docs/generators.md.
 
 The matrix lies above the debris, so the surface facing the debris is the *lower* envelope
 of the grains: at each x, ``z(x) = -min y`` over every material point of every polygon
