@@ -6,8 +6,8 @@
 * :mod:`.loads`: the ``[[loads]]`` tables;
 * :mod:`.text`: the TOML text of a case given as a dict.
 
-The contract is ``/work/shared/CASE_FORMAT.md`` (v1); the user reference is
-``docs/case-format.md``.
+The v1 contract of case and result files, its extensions and the normalised tables
+the builder reads are in ``docs/case-format.md``.
 """
 
 from hybrid.case.load import Case, load_case

@@ -203,6 +203,18 @@ def get_choice(where, table, key, choices, default=MISSING):
     return value
 
 
+def get_one_of(where, table, keys, what):
+    """The one key of ``keys`` the table sets (its kind), refusing none or several.
+
+    ``what`` names the choice in the message: "a body needs exactly one shape among ...".
+    """
+    given = [k for k in keys if k in table]
+    if len(given) != 1:
+        where.fail(f"{what} " + ", ".join(keys) + (f" (got {', '.join(given)})" if given else ""),
+                   ", ".join(given) if given else None, [table[k] for k in given] if given else MISSING)
+    return given[0]
+
+
 def get_name(where, table, key, what="name"):
     """Read a required name: a non-empty string without ``/`` (names become HDF5 paths)."""
     if key not in table:

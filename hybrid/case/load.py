@@ -1,7 +1,7 @@
 """Load and validate a case (TOML file or dict) into a :class:`Case`.
 
-The contract is ``/work/shared/CASE_FORMAT.md`` (v1); the user reference, with every key,
-default, range and the normalised forms the scene builder reads, is ``docs/case-format.md``.
+The v1 contract, its extensions, every key, default and range, and the normalised forms
+the scene builder reads are in ``docs/case-format.md``.
 Everything is checked before :func:`load_case` returns; any violation raises
 :class:`hybrid.errors.CaseError` naming the file, the table, the key and the value.
 Values stay in case units (µm, µs, MPa, m/s, kg/m^3): the scene builder converts.
@@ -17,7 +17,6 @@ import numpy as np
 from hybrid.case.check import (
     LARGE,
     LENGTH_MAX,
-    MISSING,
     Where,
     about,
     as_real,
@@ -28,6 +27,7 @@ from hybrid.case.check import (
     get_choice,
     get_int,
     get_name,
+    get_one_of,
     get_real,
     get_vec2,
     node_estimate,
@@ -131,12 +131,7 @@ def _material(w, t):
 
 
 def _shape(w, t, model, base_dir):
-    given = [k for k in SHAPES if k in t]
-    if len(given) != 1:
-        w.fail("a body needs exactly one shape among " + ", ".join(SHAPES)
-               + (f" (got {', '.join(given)})" if given else ""),
-               ", ".join(given) if given else None, [t[k] for k in given] if given else MISSING)
-    kind = given[0]
+    kind = get_one_of(w, t, SHAPES, "a body needs exactly one shape among")
     value = t[kind]
     if kind == "polygon":
         return {"kind": "polygon", "vertices": check_polygon(w, kind, value)}

@@ -7,7 +7,7 @@ normalised to ``{"index", "body", "edge", "kind", "value"}`` with ``"free"`` com
 ``None``. See ``docs/case-format.md``.
 """
 
-from hybrid.case.check import MISSING, as_real, as_real_or_free, check_keys, get_vec2
+from hybrid.case.check import as_real, as_real_or_free, check_keys, get_one_of, get_vec2
 from hybrid.geometry import EDGES
 
 __all__ = ["validate_loads", "LOAD_KINDS", "EDGES"]
@@ -53,12 +53,7 @@ def _load(w, t, index, bodies):
         w.fail(f"unknown body (bodies declared in [[bodies]]: {known})", "body", name)
     body = bodies[name]
     rigid = body["model"] == "rigid"
-    given = [k for k in LOAD_KINDS if k in t]
-    if len(given) != 1:
-        w.fail("a load needs exactly one of " + ", ".join(LOAD_KINDS)
-               + (f" (got {', '.join(given)})" if given else ""),
-               ", ".join(given) if given else None, [t[k] for k in given] if given else MISSING)
-    kind = given[0]
+    kind = get_one_of(w, t, LOAD_KINDS, "a load needs exactly one of")
     value = t[kind]
     if rigid:
         if "edge" in t:
