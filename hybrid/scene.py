@@ -10,7 +10,9 @@ import importlib
 import numpy as np
 
 from .errors import CaseError
+from .integrate import critical_dt, initialise, step
 from .interface import Interface
+from .kernels.overlap import point_overlaps
 from .model import Model
 from .state import State
 
@@ -35,15 +37,11 @@ class Scene:
 
     def critical_dt(self):
         """Current critical-step estimate (µs) from every component and contact law."""
-        from .integrate import critical_dt
-
         return critical_dt(self.model, self.state)
 
     def step(self, n=1, dt=None, profile=None):
         """Advance ``n`` steps (of ``dt`` µs, or the scene's own step); ``profile``: a
         ``hybrid.integrate.Profile`` to time them."""
-        from .integrate import step
-
         for _ in range(n):
             step(self.model, self.state, dt, profile)
 
@@ -136,8 +134,6 @@ def build_scene(case, extra_components=()):
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)
     _check_overlap(model, state)
-    from .integrate import initialise
-
     initialise(model, state)
     return Scene(model, state)
 
@@ -165,8 +161,6 @@ def _check_overlap(model, state):
     iface = model.interface
     if not iface.active or len(iface.seg) == 0:
         return
-    from .kernels.overlap import point_overlaps
-
     x = state.iface["x"]
     other = np.empty(len(x), np.int64)
     depth = np.empty(len(x))

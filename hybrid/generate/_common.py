@@ -140,3 +140,20 @@ def box_x(table, run):
     if x is None:
         generated(table).fail("x = [x0, x1] is required when run.periodic_x is not set", "x")
     return x[0], x[1] - x[0], False
+
+
+def body_table(table, i, p):
+    """Body ``i`` of a generator's sample, polygon ``p``: the normalised ``[[bodies]]``
+    table it stands for (named ``<group>_<i:05d>``, the names load_case reserves)."""
+    return {
+        "name": f"{table['group']}_{i:05d}",
+        "group": table["group"],
+        "model": table["model"],
+        "material": table["material"],
+        "shape": {"kind": "polygon", "vertices": [[float(a), float(b)] for a, b in p]},
+        "node_spacing": table["node_spacing"],
+        "velocity": (0.0, 0.0),
+        "angular_velocity": 0.0,
+        "fixed": False,
+        "options": dict(table["options"]),
+    }

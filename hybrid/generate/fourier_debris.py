@@ -23,6 +23,7 @@ from hybrid.generate._common import (
     box_x,
     check_box,
     check_grain_nodes,
+    body_table,
     common,
     generated,
 )
@@ -199,7 +200,5 @@ def generate(table, run, rng):
 
 def expand(table, run, rng):
     """The grains as normalized body dicts (see :func:`hybrid.generate.expand`)."""
-    from hybrid.generate.voronoi_matrix import _body
-
     polys, _ = generate(table, run, rng)
-    return [_body(table, i, p) for i, p in enumerate(polys)]
+    return [body_table(table, i, p) for i, p in enumerate(polys)]

@@ -21,6 +21,7 @@ from hybrid.generate._common import (
     box_x,
     check_box,
     check_grain_nodes,
+    body_table,
     common,
     generated,
 )
@@ -156,19 +157,4 @@ def _fraction_above(p, y0):
 def expand(table, run, rng):
     """The grains as normalized body dicts (see :func:`hybrid.generate.expand`)."""
     polys, _ = generate(table, run, rng)
-    return [_body(table, i, p) for i, p in enumerate(polys)]
-
-
-def _body(table, i, p):
-    return {
-        "name": f"{table['group']}_{i:05d}",
-        "group": table["group"],
-        "model": table["model"],
-        "material": table["material"],
-        "shape": {"kind": "polygon", "vertices": [[float(a), float(b)] for a, b in p]},
-        "node_spacing": table["node_spacing"],
-        "velocity": (0.0, 0.0),
-        "angular_velocity": 0.0,
-        "fixed": False,
-        "options": dict(table["options"]),
-    }
+    return [body_table(table, i, p) for i, p in enumerate(polys)]
