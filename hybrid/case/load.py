@@ -183,9 +183,10 @@ def _body(w, t, materials, base_dir):
     shape = _shape(w, t, model, base_dir)
     element = None
     if model == "fem":
+        if shape["kind"] not in ("rectangle", "mesh"):
+            w.fail('an "fem" body takes a rectangle or a mesh (mesh a polygon or a disc first, '
+                   "see meshes/make_meshes.py)", shape["kind"], t[shape["kind"]])
         element = get_choice(w, t, "element", ELEMENTS, "P1")
-        if "element" in t and shape["kind"] not in ("rectangle", "mesh"):
-            w.fail("element is set only with a rectangle or a mesh", "element", t["element"])
     elif "element" in t:
         w.fail('element is for model "fem" only', "element", t["element"])
     if model != "rigid":
