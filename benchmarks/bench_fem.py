@@ -17,8 +17,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from hybrid.fem import FemComponent  # noqa: E402
-from tests.fem.fem_cases import step  # noqa: E402
+from tests.fem.fem_cases import body, load, step  # noqa: E402
+from tests.fem.fem_cases import build as fem_build  # noqa: E402
 
 MAT = {"co": {"model": "linear-elastic", "E": 2110.0, "nu": 0.3, "density": 8900.0}}
 
@@ -29,12 +29,9 @@ def build(element, dofs, parallel):
     n = int(round(np.sqrt(dofs / 2))) // per * per
     h = 1.0 * per
     side = n / per * h
-    body = {"name": "b", "group": "g", "model": "fem", "material": "co",
-            "shape": {"kind": "rectangle", "bounds": [0, 0, side, side]}, "node_spacing": h,
-            "element": element, "velocity": [0, 0], "options": {"parallel": parallel}}
-    load = (0, {"index": 0, "body": "b", "edge": "bottom", "kind": "fix", "value": ["x", "y"]})
-    return FemComponent.build({"periodic_x": None, "gravity": [0, -9.81]}, MAT, [(0, body)],
-                              [load], ".")
+    block = body([0, 0, side, side], h, element, options={"parallel": parallel})
+    return fem_build([block], [load(0, "bottom", "fix", ["x", "y"])], material=MAT["co"],
+                     gravity=(0, -9.81))
 
 
 def _nnz_per_row(comp):

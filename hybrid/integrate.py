@@ -162,7 +162,7 @@ def _choose_dt(model, state):
     else:
         dt = model.dt_safety * state.dt_critical
         run = model.case.run
-        cap = min(_motion_cap(model, state), run.get("output_interval", np.inf), run["duration"])
+        cap = min(_motion_cap(model, state), run["output_interval"], run["duration"])
         state.dt = float(min(dt, cap))
     state.dt_min = min(state.dt_min, state.dt_critical)
 

@@ -5,9 +5,6 @@ Nodes of all bodies are numbered body after body (``body_node_offset``), each bo
 reverse Cuthill-McKee order so the block-CSR product streams through memory.
 """
 
-import numbers
-import os
-
 import numpy as np
 import scipy.sparse as sp
 
@@ -15,96 +12,30 @@ from hybrid.component import Component
 from hybrid.errors import CaseError
 from hybrid.units import acceleration_to_internal, density_to_internal
 from hybrid.fem import output as _out
-from hybrid.fem.discretize import ELEMENTS, discretize_body
+from hybrid.fem.discretize import discretize_body
 from hybrid.fem.loads import flatten_loads
 from hybrid.fem.meshing import rectangle_mesh, read_mesh
 from hybrid.kernels import fem_force as kf
 from hybrid.kernels import fem_step as ks
 
-__all__ = ["FemComponent", "OPTION_KEYS"]
-
-OPTION_KEYS = {"grade_edge", "grade_ratio", "max_spacing", "parallel"}
-_MODELS = ("linear-elastic", "neo-hookean")
+__all__ = ["FemComponent"]
 
 
-def _body_mesh(body, base_dir, table):
-    shape = body.get("shape") or {}
-    element = body.get("element", "P1")
-    if element not in ELEMENTS:
-        raise CaseError(f"element must be one of {ELEMENTS}", table=table, key="element",
-                        value=element)
+def _body_mesh(body, table):
+    """The mesh ``(points, cells)`` of a normalised FEM body (a rectangle or a mesh file)."""
+    shape, element, opts = body["shape"], body["element"], body["options"]
     kind = "quad" if element == "Q1" else "triangle"
-    opts = dict(body.get("options") or {})
-    unknown = set(opts) - OPTION_KEYS
-    if unknown:
-        raise CaseError(f"unknown FEM option (known: {sorted(OPTION_KEYS)})", table=table,
-                        key="options", value=sorted(unknown)[0])
-    _check_options(opts, table)
-    h = body.get("node_spacing")
-    if shape.get("kind") == "rectangle":
-        if h is None or not h > 0:
-            raise CaseError("node_spacing must be > 0", table=table, key="node_spacing", value=h)
-        edge = opts.get("grade_edge")
-        if edge not in (None, "top", "bottom", "left", "right"):
-            raise CaseError("grade_edge must be top, bottom, left or right", table=table,
-                            key="options.grade_edge", value=edge)
-        ratio = float(opts.get("grade_ratio", 1.2 if edge else 1.0))
-        if not 1.0 <= ratio <= 2.0:
-            raise CaseError("grade_ratio must be in [1, 2]", table=table,
-                            key="options.grade_ratio", value=ratio)
-        hmax = opts.get("max_spacing")
-        if hmax is not None and not float(hmax) >= h:
-            raise CaseError("max_spacing must be >= node_spacing", table=table,
-                            key="options.max_spacing", value=hmax)
-        x0, y0, x1, y1 = shape["bounds"]
-        if not (x1 > x0 and y1 > y0):
-            raise CaseError("rectangle must have x1 > x0 and y1 > y0", table=table,
-                            key="rectangle", value=shape["bounds"])
-        return rectangle_mesh(shape["bounds"], float(h), kind, edge, ratio,
-                              None if hmax is None else float(hmax)), element
-    if shape.get("kind") == "mesh":
-        path = shape["path"]
-        if not os.path.isabs(path):
-            path = os.path.join(base_dir, path)
-        return read_mesh(path, kind, table), element
-    raise CaseError("an FEM body takes `rectangle` or `mesh` (polygon and disc bodies "
-                    "must be meshed first, see meshes/make_meshes.py)", table=table,
-                    key="shape", value=shape.get("kind"))
+    if shape["kind"] == "rectangle":
+        return rectangle_mesh(shape["bounds"], body["node_spacing"], kind, opts["grade_edge"],
+                              opts["grade_ratio"], opts["max_spacing"])
+    # a file that load_case found may still be no mesh: only reading it tells
+    return read_mesh(shape["path"], kind, table)
 
 
-def _check_options(opts, table):
-    """The types of the FEM options (their ranges are checked where they are used)."""
-    for key in ("grade_ratio", "max_spacing"):
-        v = opts.get(key)
-        if v is None:
-            continue
-        try:
-            ok = not isinstance(v, (bool, np.bool_)) and isinstance(v, numbers.Real) and float(v) == v
-        except OverflowError:  # an integer too large for a float
-            ok = False
-        if not ok:
-            raise CaseError(f"{key} must be a number", table=table, key=f"options.{key}", value=v)
-    if not isinstance(opts.get("parallel", False), (bool, np.bool_)):
-        raise CaseError("parallel must be true or false", table=table, key="options.parallel",
-                        value=opts["parallel"])
-
-
-def _material(materials, body, table):
-    name = body.get("material")
-    if name not in materials:
-        raise CaseError("unknown material", table=table, key="material", value=name)
-    m = materials[name]
-    if m.get("model") not in _MODELS:
-        raise CaseError(f"an FEM body needs a material of model {_MODELS}",
-                        table=f"materials.{name}", key="model", value=m.get("model"))
-    E, nu = float(m["E"]), float(m.get("nu", 0.3))
-    if not E > 0:
-        raise CaseError("E must be > 0", table=f"materials.{name}", key="E", value=E)
-    if not -1.0 < nu < 0.5:
-        raise CaseError("nu must be in (-1, 0.5)", table=f"materials.{name}", key="nu", value=nu)
-    return {"model": m["model"], "E": E, "nu": nu,
-            "rho": density_to_internal(float(m["density"])),
-            "damping": float(m.get("damping", 0.0) or 0.0)}
+def _material(materials, body):
+    m = materials[body["material"]]
+    return {"model": m["model"], "E": m["E"], "nu": m["nu"],
+            "rho": density_to_internal(m["density"]), "damping": m["damping"]}
 
 
 def _rcm(K):
@@ -117,13 +48,10 @@ def _rcm(K):
     return np.asarray(reverse_cuthill_mckee(G, symmetric_mode=True), np.int64)
 
 
-def _node_distance(body, pts, cells, element):
-    """Distance between neighbouring nodes: node_spacing (or the shortest mesh edge), halved
-    for P2, whose mid-side nodes split every edge."""
-    h = body.get("node_spacing")
-    if not h:
-        h = float(np.min(np.linalg.norm(pts[cells[:, 1]] - pts[cells[:, 0]], axis=1)))
-    return float(h) / (2.0 if element == "P2" else 1.0)
+def _node_distance(body, element):
+    """Distance between neighbouring nodes: node_spacing, halved for P2, whose mid-side nodes
+    split every edge."""
+    return body["node_spacing"] / (2.0 if element == "P2" else 1.0)
 
 
 class FemComponent(Component):
@@ -134,34 +62,37 @@ class FemComponent(Component):
 
     @classmethod
     def build(cls, case_run, materials, bodies, loads, base_dir=".", *, threads=1, point_offset=0):
-        """Build the component from normalized case tables (`Component.build`; the threaded
-        force kernel follows the bodies' ``options.parallel``, run on numba's threads)."""
+        """Build the component from the normalised case tables of
+        :func:`hybrid.case.load_case` (`Component.build`; ``base_dir`` is not used, mesh paths
+        are absolute there; the threaded force kernel follows the bodies'
+        ``options.parallel``, run on numba's threads)."""
         return cls(case_run, materials, bodies, loads, base_dir, point_offset=point_offset)
 
     def __init__(self, case_run, materials, bodies, loads, base_dir=".", *, point_offset=0):
         self.point_offset = int(point_offset)
-        period = case_run.get("periodic_x")
-        g = np.asarray(case_run.get("gravity", (0.0, 0.0)) or (0.0, 0.0), float)
+        period = case_run["periodic_x"]
+        g = np.asarray(case_run["gravity"], float)
         self.gravity = acceleration_to_internal(g).astype(float)
         self.period = float(period or 0.0)
         self.body_index = np.array([i for i, _ in bodies], np.int64)
         self.body_names = [b["name"] for _, b in bodies]
-        self.body_groups = [b.get("group") for _, b in bodies]
+        self.body_groups = [b["group"] for _, b in bodies]
         self.bodies = []
         Ks, Kl, X, mass, damp, facets, groups = [], [], [], [], [], [], {}
         off = 0
         info = {}
         for gi, body in bodies:
             table = f"bodies[{gi}]"
-            (pts, cells), element = _body_mesh(body, base_dir, table)
-            mat = _material(materials, body, table)
+            element = body["element"]
+            pts, cells = _body_mesh(body, table)
+            mat = _material(materials, body)
             lo, hi = pts.min(axis=0), pts.max(axis=0)
             periodic = None
             if period:
                 ext = hi[0] - lo[0]
                 if abs(ext - period) <= 1e-9 * period + 1e-12:
                     periodic = (lo[0], hi[0])
-                elif ext > period:
+                elif ext > period:  # the extent of a mesh file's nodes is known once read
                     raise CaseError("FEM body is wider than periodic_x", table=table,
                                     key="shape", value=float(ext))
             d = discretize_body(pts, cells, element, mat, periodic, table)
@@ -192,14 +123,14 @@ class FemComponent(Component):
             grp["mu"].append(np.full(ne, d["mu"]))
             grp["lam"].append(np.full(ne, d["lam"]))
             self.bodies.append({
-                "name": body["name"], "group": body.get("group"), "element": element,
+                "name": body["name"], "group": body["group"], "element": element,
                 "material": mat, "offset": off, "n_nodes": n, "periodic": periodic,
                 "basis": d["basis"], "mesh": d["mesh"], "node_of_dof": inv[d["rep"]] + off,
-                "velocity": np.asarray(body.get("velocity") or (0.0, 0.0), float),
+                "velocity": np.asarray(body["velocity"], float),
             })
             info[body["name"]] = {"X": X[-1], "offset": off, "periodic": periodic is not None,
                                   "bbox": (lo[0], lo[1], hi[0], hi[1]),
-                                  "spacing": _node_distance(body, pts, cells, element),
+                                  "spacing": _node_distance(body, element),
                                   "facets": fac}
             off += n
         self.n_nodes = off
@@ -210,7 +141,7 @@ class FemComponent(Component):
         self.K = sp.block_diag(Ks, format="csr") if Ks else sp.csr_matrix((0, 0))
         Klin = sp.block_diag(Kl, format="csr") if Kl else sp.csr_matrix((0, 0))
         self._X_flat = self.node_X.reshape(-1)
-        self.parallel = any((b.get("options") or {}).get("parallel", False) for _, b in bodies)
+        self.parallel = any(b["options"]["parallel"] for _, b in bodies)
         #: linear stiffness in 2 x 2 blocks: the upper block triangle (serial kernel) or the
         #: whole matrix (threaded kernel); unsigned 32-bit indices when they fit
         self.k_symmetric = not self.parallel

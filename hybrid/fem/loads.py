@@ -1,60 +1,29 @@
-"""Edge loads of FEM bodies, validated and flattened for the step kernels.
+"""Edge loads of FEM bodies (normalised by :func:`hybrid.case.load_case`), flattened for
+the step kernels.
 
 Kinds: ``fix`` (components held at zero velocity), ``velocity`` (constant imposed velocity),
 ``velocity_table`` (piecewise linear in time), ``pressure`` (MPa, pushing into the body, a
-follower load on the current edge).  A component given as ``None`` or ``"free"`` is left to
-the dynamics.  A DOF imposed by several loads belongs to the first of them: it follows that
-load and its reaction is counted there.
+follower load on the current edge).  A component given as ``None`` is left to the dynamics.
+A DOF imposed by several loads (two edges share their corner nodes) belongs to the first of
+them: it follows that load and its reaction is counted there.
 """
 
 import numpy as np
 
 from hybrid.errors import CaseError
-from hybrid.geometry import EDGES, edge_mask
+from hybrid.geometry import edge_mask
 
 __all__ = ["flatten_loads"]
 
 
-def _free(c):
-    return c is None or (isinstance(c, str) and c.lower() == "free")
-
-
-def _table_rows(load, table):
-    kind = load["kind"]
-    val = load.get("value")
+def _table_rows(load):
+    """Rows ``[t, vx, vy]`` (None: free) of a normalised kinematic load."""
+    kind, val = load["kind"], load["value"]
     if kind == "fix":
-        comps = val if isinstance(val, (list, tuple)) else [val]
-        bad = [c for c in comps if c not in ("x", "y")]
-        if bad or not comps:
-            raise CaseError('fix takes a list of "x", "y"', table=table, key="fix", value=val)
-        return [[0.0, 0.0 if "x" in comps else None, 0.0 if "y" in comps else None]]
+        return [[0.0, 0.0 if "x" in val else None, 0.0 if "y" in val else None]]
     if kind == "velocity":
-        if not isinstance(val, (list, tuple)) or len(val) != 2:
-            raise CaseError("velocity takes [vx, vy] (m/s, or \"free\")", table=table,
-                            key="velocity", value=val)
-        return [[0.0] + [None if _free(c) else float(c) for c in val]]
-    if kind == "velocity_table":
-        if not isinstance(val, (list, tuple)) or not val:
-            raise CaseError("velocity_table takes rows [t, vx, vy]", table=table,
-                            key="velocity_table", value=val)
-        rows = []
-        for r in val:
-            if not isinstance(r, (list, tuple)) or len(r) != 3:
-                raise CaseError("each velocity_table row is [t, vx, vy]", table=table,
-                                key="velocity_table", value=r)
-            rows.append([float(r[0])] + [None if _free(c) else float(c) for c in r[1:]])
-        ts = [r[0] for r in rows]
-        if any(b <= a for a, b in zip(ts[:-1], ts[1:])):
-            raise CaseError("velocity_table times must increase", table=table,
-                            key="velocity_table", value=val)
-        for c in (1, 2):
-            col = [r[c] is None for r in rows]
-            if any(col) and not all(col):
-                raise CaseError("a velocity_table component must be free in every row or "
-                                "in none", table=table, key="velocity_table", value=val)
-        return rows
-    raise CaseError(f"load kind {kind!r} is not supported on FEM bodies (fix, velocity, "
-                    "velocity_table, pressure)", table=table, key=kind)
+        return [[0.0] + list(val)]
+    return [list(r) for r in val]  # velocity_table
 
 
 def flatten_loads(loads, bodies, n_nodes):
@@ -81,14 +50,10 @@ def flatten_loads(loads, bodies, n_nodes):
     kin_rows, pf, pv, pr, p_rows = [], [], [], [], []
     taken = np.zeros(2 * n_nodes, bool)
     for row, load in loads:
-        table = f"loads[{load.get('index', row)}]"
-        name = load.get("body")
-        if name not in bodies:
-            raise CaseError("unknown FEM body", table=table, key="body", value=name)
-        b = bodies[name]
-        edge = load.get("edge")
-        if edge not in EDGES:
-            raise CaseError(f"edge must be one of {EDGES}", table=table, key="edge", value=edge)
+        table = f"loads[{load['index']}]"
+        b = bodies[load["body"]]
+        edge = load["edge"]
+        # whether a body spans the period is known once meshed (a mesh file's extent)
         if b["periodic"] and edge in ("left", "right"):
             raise CaseError("a body spanning the period has no left or right edge",
                             table=table, key="edge", value=edge)
@@ -96,25 +61,20 @@ def flatten_loads(loads, bodies, n_nodes):
         mask = edge_mask(b["X"], edge, (x0, y0), (x1, y1), 0.5 * b["spacing"])
         nodes = b["offset"] + np.flatnonzero(mask)
         nodes = nodes[np.isin(nodes, b["facets"])]  # loads act on the outer boundary
-        if len(nodes) == 0:
+        if len(nodes) == 0:  # which nodes lie on an edge only the mesh tells
             raise CaseError("no node on this edge", table=table, key="edge", value=edge)
         if load["kind"] == "pressure":
-            try:
-                p = float(load["value"])
-            except (TypeError, ValueError):
-                raise CaseError("pressure takes a number (MPa)", table=table, key="pressure",
-                                value=load.get("value"))
             f = b["facets"]
             on = np.isin(f[:, 0], nodes) & np.isin(f[:, 1], nodes)
-            if not on.any():
+            if not on.any():  # which facets lie on an edge only the mesh tells
                 raise CaseError("no boundary facet on this edge", table=table, key="edge",
                                 value=edge)
             pf.append(f[on])
-            pv.append(np.full(on.sum(), p))
+            pv.append(np.full(on.sum(), load["value"]))
             pr.append(np.full(on.sum(), row, np.int64))
             p_rows.append(row)
             continue
-        rows = _table_rows(load, table)
+        rows = _table_rows(load)
         kin_rows.append(row)
         for c in (0, 1):
             if rows[0][c + 1] is None:

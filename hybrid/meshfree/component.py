@@ -5,6 +5,7 @@ from skfem.models.elasticity import lame_parameters
 
 from hybrid.component import Component
 from hybrid.errors import CaseError
+from hybrid.geometry import shape_polygon
 from hybrid.kernels.mls_force import (
     mls_drift,
     mls_elastic_energy,
@@ -24,7 +25,6 @@ from hybrid.kernels.mls_force import (
 from hybrid.kernels.tables import table_value
 from hybrid.meshfree.grain import grain_tables
 from hybrid.meshfree.loads import compile_loads
-from hybrid.meshfree.options import meshfree_options
 from hybrid.units import acceleration_to_internal, density_to_internal
 
 __all__ = ["MeshfreeComponent"]
@@ -36,8 +36,6 @@ def _cache_key(shape, spacing, options, period):
     """Key of a grain's tables up to a translation (identical grains share set-up work)."""
     if period is not None:
         return None
-    from hybrid.geometry import shape_polygon
-
     v = shape_polygon(shape)
     rel = np.round((v - v[0]) / spacing, 9)
     return (rel.tobytes(), float(spacing), tuple(sorted(options.items()))), v[0]
@@ -62,7 +60,9 @@ class MeshfreeComponent(Component):
 
     @classmethod
     def build(cls, case_run, materials, bodies, loads, base_dir=".", *, threads=1, point_offset=0):
-        """Build the component from normalised case tables.
+        """Build the component from the normalised case tables of
+        :func:`hybrid.case.load_case` (read as they are: every default filled, every value
+        checked there).
 
         Parameters
         ----------
@@ -87,14 +87,13 @@ class MeshfreeComponent(Component):
         self = cls()
         self.point_offset = int(point_offset)
         self.parallel = int(threads) > 1 and len(bodies) > 1
-        period = case_run.get("periodic_x")
-        self.period = float(period) if period else None
-        g = case_run.get("gravity") or (0.0, 0.0)
-        self.gravity = np.array([acceleration_to_internal(float(g[0])), acceleration_to_internal(float(g[1]))])
+        self.period = case_run["periodic_x"]
+        g = case_run["gravity"]
+        self.gravity = np.array([acceleration_to_internal(g[0]), acceleration_to_internal(g[1])])
         self.loads = [ld for _, ld in loads]
         self.body_index = np.array([i for i, _ in bodies], dtype=np.int64)
         self.body_names = [b["name"] for _, b in bodies]
-        self.body_groups = [b.get("group") for _, b in bodies]
+        self.body_groups = [b["group"] for _, b in bodies]
         nb = len(bodies)
         self.body_model = np.zeros(nb, dtype=np.int64)
         self.body_lam = np.zeros(nb)
@@ -106,22 +105,15 @@ class MeshfreeComponent(Component):
         parts, cache, use32, body_info, vel = [], {}, True, {}, []
         for k, (gi, body) in enumerate(bodies):
             table = f"bodies[{gi}]"
-            opts = meshfree_options(body.get("options", {}), table + ".options")
+            opts = body["options"]
             use32 &= opts["table_dtype"] == "float32"
-            mat_name = body.get("material")
-            mat = materials.get(mat_name)
-            if mat is None or mat.get("model") not in _MODELS:
-                raise CaseError("meshfree bodies need a neo-hookean or linear-elastic material", table=table, key="material", value=mat_name)
+            mat = materials[body["material"]]
             self.body_model[k] = _MODELS[mat["model"]]
             # plane strain: the 3D Lamé constants (MPa)
-            self.body_lam[k], self.body_mu[k] = lame_parameters(float(mat["E"]), float(mat["nu"]))
-            self.body_rho[k] = density_to_internal(float(mat["density"]))
-            self.body_damp[k] = float(mat.get("damping", 0.0) or 0.0)
-            h = float(body["node_spacing"])
-            if not h > 0:
-                raise CaseError("node_spacing must be positive", table=table, key="node_spacing", value=h)
-            from hybrid.geometry import shape_polygon
-
+            self.body_lam[k], self.body_mu[k] = lame_parameters(mat["E"], mat["nu"])
+            self.body_rho[k] = density_to_internal(mat["density"])
+            self.body_damp[k] = mat["damping"]
+            h = body["node_spacing"]
             verts = shape_polygon(body["shape"])
             lo, hi = verts.min(axis=0), verts.max(axis=0)
             per = None
@@ -138,14 +130,14 @@ class MeshfreeComponent(Component):
                     t = grain_tables(body["shape"], h, opts, per)
                     if key is not None:
                         cache[key[0]] = (t, key[1])
-            except ValueError as exc:
+            except ValueError as exc:  # a singular MLS moment, ...: known once the tables are built
                 raise CaseError(f"cannot build the meshfree tables: {exc}", table=table, key="node_spacing", value=h) from None
-            if (t["area"] <= 0).any():
+            if (t["area"] <= 0).any():  # the nodes' areas come from the tables built here
                 raise CaseError("a node gets no mass (raise support_nodes)", table=table, key="node_spacing", value=h)
             self.vc_error[k] = t["vc_before"], t["vc_after"]
             parts.append(t)
             body_info[body["name"]] = (k, h, lo, hi)
-            vel.append(np.asarray(body.get("velocity", (0.0, 0.0)), dtype=np.float64))
+            vel.append(np.asarray(body["velocity"], dtype=np.float64))
         self._concatenate(parts, use32)
         self.body_velocity = np.array(vel).reshape(-1, 2)
         self.node_mass = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area

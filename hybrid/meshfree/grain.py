@@ -33,7 +33,7 @@ def grain_tables(shape, spacing, options, period=None):
         Normalised shape (see `hybrid.geometry.shape_polygon`).
     spacing : float, µm
     options : dict
-        Validated options (`hybrid.meshfree.options.meshfree_options`).
+        The body's normalised options (`hybrid/case/options.py`).
     period : float or None
         Period of x if the body spans it (then its ends are joined).
 

@@ -1,9 +1,10 @@
-"""``[[loads]]`` on meshfree bodies turned into flat arrays the kernels read."""
+"""``[[loads]]`` on meshfree bodies (normalised by :func:`hybrid.case.load_case`) turned into
+flat arrays the kernels read."""
 
 import numpy as np
 
 from hybrid.errors import CaseError
-from hybrid.geometry import EDGES, edge_mask
+from hybrid.geometry import edge_mask
 
 __all__ = ["compile_loads"]
 
@@ -37,58 +38,29 @@ def compile_loads(loads, bodies, node_X, body_node, b_x, body_bnd, segments, seg
     pres = []  # (seg, p, row)
     for row, (index, load) in enumerate(loads):
         table = f"loads[{index}]"
-        name = load.get("body")
-        if name not in bodies:
-            raise CaseError("load on a body that is not a meshfree body", table=table, key="body", value=name)
-        bi, h, lo, hi = bodies[name]
-        edge = load.get("edge")
-        if edge not in EDGES:
-            raise CaseError(f"edge must be one of {', '.join(EDGES)}", table=table, key="edge", value=edge)
-        kind = load.get("kind")
-        value = load.get("value", load.get("rows"))
+        bi, h, lo, hi = bodies[load["body"]]
+        edge, kind, value = load["edge"], load["kind"], load["value"]
         sl = slice(body_node[bi], body_node[bi + 1])
         if kind == "pressure":
-            try:
-                p = float(value)
-            except (TypeError, ValueError):
-                raise CaseError("pressure must be a number (MPa)", table=table, key="pressure", value=value) from None
             sb = np.nonzero(seg_body == bi)[0]
             bm = edge_mask(b_x, edge, lo, hi, 0.5 * h)
             on = sb[bm[segments[sb, 0]] & bm[segments[sb, 1]]]
-            if len(on) == 0:
+            if len(on) == 0:  # which segments lie on an edge only the sampled boundary tells
                 raise CaseError("no boundary segment on this edge", table=table, key="edge", value=edge)
-            pres.extend((s, p, row) for s in on)
+            pres.extend((s, value, row) for s in on)
             continue
         nodes = sl.start + np.nonzero(edge_mask(node_X[sl], edge, lo, hi, 0.5 * h))[0]
         if kind == "fix":
-            comps = value if isinstance(value, (list, tuple)) else [value]
-            if not comps or any(c not in ("x", "y") for c in comps):
-                raise CaseError('fix lists "x" and/or "y"', table=table, key="fix", value=value)
-            rows = {c: [(0.0, 0.0)] for c in comps}
+            rows = {c: [(0.0, 0.0)] for c in value}
         elif kind == "velocity":
-            if not isinstance(value, (list, tuple)) or len(value) != 2:
-                raise CaseError("velocity is [vx, vy] (m/s or free)", table=table, key="velocity", value=value)
-            rows = {c: [(0.0, float(v))] for c, v in zip("xy", value) if v is not None}
-        elif kind == "velocity_table":
-            if not isinstance(value, (list, tuple)) or not value or any(len(r) != 3 for r in value):
-                raise CaseError("velocity_table rows are [t, vx, vy]", table=table, key="velocity_table", value=value)
-            ts = [float(r[0]) for r in value]
-            if any(b <= a for a, b in zip(ts, ts[1:])):
-                raise CaseError("velocity_table times must increase", table=table, key="velocity_table", value=value)
-            rows = {}
-            for ci, c in enumerate("xy"):
-                col = [r[1 + ci] for r in value]
-                if all(v is None for v in col):
-                    continue
-                if any(v is None for v in col):
-                    raise CaseError(f"velocity_table column {c} mixes free and imposed values", table=table, key="velocity_table", value=value)
-                rows[c] = [(t, float(v)) for t, v in zip(ts, col)]
-        else:
-            raise CaseError("meshfree bodies take fix, velocity, velocity_table or pressure loads", table=table, key="kind", value=kind)
+            rows = {c: [(0.0, v)] for c, v in zip("xy", value) if v is not None}
+        else:  # velocity_table: a column is free in every row or in none
+            rows = {c: [(r[0], r[1 + ci]) for r in value]
+                    for ci, c in enumerate("xy") if value[0][1 + ci] is not None}
         for c, rws in rows.items():
             ci = "xy".index(c)
             clash = nodes[owner[nodes, ci] >= 0]
-            if len(clash):
+            if len(clash):  # two edges share corner nodes (load_case refuses one edge twice)
                 raise CaseError(f"component {c} of this edge is already imposed by loads[{loads[owner[clash[0], ci]][0]}]", table=table, key="edge", value=edge)
             owner[nodes, ci] = row
             tables.append(rws)

@@ -78,7 +78,7 @@ class RigidComponent(Component):
         serial, ``threads`` is not used)."""
         self = cls()
         self.point_offset = int(point_offset)
-        period = run.get("periodic_x")
+        period = run["periodic_x"]
         nb = len(bodies)
         self.body_index = np.array([gi for gi, _ in bodies], np.int64)
         self.body_names = [b["name"] for _, b in bodies]
@@ -120,10 +120,10 @@ class RigidComponent(Component):
             m = rho * area
             self.mass[k] = (m, m, rho * j)
             self.q0[k, :2] = c
-            self.u0[k, :2] = b.get("velocity", (0.0, 0.0))
-            self.u0[k, 2] = b.get("angular_velocity", 0.0)
-            self.damping[k] = mat.get("damping", 0.0)
-            self.fixed[k] = bool(b.get("fixed", False))
+            self.u0[k, :2] = b["velocity"]
+            self.u0[k, 2] = b["angular_velocity"]
+            self.damping[k] = mat["damping"]
+            self.fixed[k] = b["fixed"]
             pts.append(p - c)
             segs.append(s + n_pts)
             owner.append(np.full(len(p), k, np.int64))
@@ -133,7 +133,7 @@ class RigidComponent(Component):
         self.pt_body = np.concatenate(owner) if owner else np.zeros(0, np.int64)
         self.boundary_body = self.body_index[self.pt_body]
         self.boundary_rigid = np.ones(n_pts, bool)
-        self.gravity = np.array([acceleration_to_internal(g) for g in run.get("gravity", (0.0, 0.0))])
+        self.gravity = np.array([acceleration_to_internal(g) for g in run["gravity"]])
 
         # constraints: fixed bodies, periodic bodies (rotation held), loads
         self.imposed = np.zeros((nb, 3), bool)
@@ -156,16 +156,8 @@ class RigidComponent(Component):
                     comps = [("xy".index(c)) for c in ld["value"]]
                 elif kind == "velocity":
                     comps = [d for d in range(2) if ld["value"][d] is not None]
-                else:
-                    rows = ld["value"]
-                    comps = []
-                    for d in range(2):
-                        free = [r[1 + d] is None for r in rows]
-                        if any(free) and not all(free):
-                            raise CaseError("a component must be free in every row or in none",
-                                            table=f"loads[{li}]", key="velocity_table", value=rows)
-                        if not any(free):
-                            comps.append(d)
+                else:  # velocity_table: a component is free in every row or in none
+                    comps = [d for d in range(2) if ld["value"][0][1 + d] is not None]
                 entry["comps"] = comps
                 self.imposed[k, comps] = True
                 self.imposed[k, 2] = True  # a kinematic support holds the rotation

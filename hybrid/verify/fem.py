@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from hybrid.case import load_case
 from hybrid.fem.component import FemComponent
 from hybrid.fem.solve import relax
 from hybrid.verify.hertz import hertz_measure
@@ -63,11 +64,12 @@ def flamant(element, h, P=10.0, tol=1e-9, bounds=(-1.0, -1.5, 1.0, -0.5)):
     import skfem
 
     t0 = time.perf_counter()
-    body = {"name": "block", "group": "base", "model": "fem", "material": "co",
-            "shape": {"kind": "rectangle", "bounds": list(bounds)}, "node_spacing": h,
-            "element": element, "velocity": [0.0, 0.0], "options": {}}
-    comp = FemComponent.build({"periodic_x": None, "gravity": [0.0, 0.0]}, {"co": COBALT},
-                              [(0, body)], [], ".")
+    case = load_case({"run": {"duration": 1.0}, "materials": {"co": COBALT},
+                      "bodies": [{"name": "block", "group": "base", "model": "fem",
+                                  "material": "co", "rectangle": list(bounds),
+                                  "node_spacing": h, "element": element}]})
+    comp = FemComponent.build(case.run, case.materials, list(enumerate(case.bodies)), [],
+                              case.base_dir)
     st = comp.init_state()
     basis = comp.bodies[0]["basis"]
     fb = skfem.FacetBasis(basis.mesh, basis.elem, intorder=14)

@@ -1,27 +1,45 @@
-"""Small builders shared by the FEM tests (not a test module)."""
+"""Small builders shared by the FEM tests (not a test module).
+
+The bodies and loads are written as a case gives them; :func:`build` normalises them with
+:func:`hybrid.load_case` and hands its tables to the component, as a scene does.
+"""
 
 import numpy as np
 
+from hybrid.case import load_case
 from hybrid.fem import FemComponent
 
 COBALT = {"model": "linear-elastic", "E": 2110.0, "nu": 0.3, "density": 8900.0, "damping": 0.0}
 
 
 def body(bounds, h, element="P1", name="b", options=None, velocity=(0.0, 0.0), mesh=None):
-    shape = {"kind": "mesh", "path": mesh} if mesh else {"kind": "rectangle", "bounds": list(bounds)}
-    return {"name": name, "group": "base", "model": "fem", "material": "co", "shape": shape,
+    """A ``[[bodies]]`` table of an FEM body: a rectangle ``bounds`` or a mesh file."""
+    shape = {"mesh": mesh} if mesh else {"rectangle": list(bounds)}
+    return {"name": name, "group": "base", "model": "fem", "material": "co", **shape,
             "node_spacing": h, "element": element, "velocity": list(velocity),
             "options": dict(options or {})}
 
 
 def load(k, edge, kind, value, name="b"):
-    return (k, {"index": k, "body": name, "edge": edge, "kind": kind, "value": value})
+    """``(k, table)``: the ``[[loads]]`` table number ``k`` of the case."""
+    return (k, {"body": name, "edge": edge, kind: value})
+
+
+def case(bodies, loads=(), material=None, periodic_x=None, gravity=(0.0, 0.0)):
+    """The normalised case of these bodies and loads (one material ``co``)."""
+    assert [k for k, _ in loads] == list(range(len(loads))), "loads numbered in order"
+    run = {"duration": 1.0, "gravity": list(gravity)}
+    if periodic_x is not None:
+        run["periodic_x"] = periodic_x
+    return load_case({"run": run, "materials": {"co": dict(material or COBALT)},
+                      "bodies": list(bodies), "loads": [t for _, t in loads]})
 
 
 def build(bodies, loads=(), material=None, periodic_x=None, gravity=(0.0, 0.0)):
-    mats = {"co": dict(material or COBALT)}
-    return FemComponent.build({"periodic_x": periodic_x, "gravity": list(gravity)}, mats,
-                              list(enumerate(bodies)), list(loads), ".")
+    """The FEM component of these bodies and loads, built from the normalised case."""
+    c = case(bodies, loads, material, periodic_x, gravity)
+    return FemComponent.build(c.run, c.materials, list(enumerate(c.bodies)),
+                              list(enumerate(c.loads)), c.base_dir)
 
 
 def lame(E=2110.0, nu=0.3):

@@ -1,4 +1,5 @@
-"""FEM component: boundary view, periodic join, loads, errors, isolation from scikit-fem."""
+"""FEM component: boundary view, periodic join, loads, the errors only the mesh tells,
+isolation from scikit-fem."""
 
 import os
 import subprocess
@@ -125,22 +126,12 @@ def test_fem_neo_hookean_matches_linear_at_small_strain_and_stiffens_in_compress
     assert res["nh", -0.2][1] > res["lin", -0.2][1]
 
 
-def test_fem_bad_input_raises_case_error():
-    with pytest.raises(CaseError, match="element"):
-        build([body([0, 0, 1, 1], 0.5, "P3")])
-    with pytest.raises(CaseError, match="unknown FEM option"):
-        build([body([0, 0, 1, 1], 0.5, options={"grading": 2})])
-    with pytest.raises(CaseError, match="mesh file does not exist"):
-        build([body(None, 0.5, mesh="/nonexistent/base.msh")])
-    with pytest.raises(CaseError, match="no left or right edge"):
+def test_fem_load_on_the_side_of_a_periodic_body_refused():
+    # load_case accepts it: that the body spans the period is known once it is meshed (the
+    # checks of load_case itself are tested in tests/test_case.py)
+    with pytest.raises(CaseError, match="no left or right edge") as e:
         build([body([0, 0, 4, 1], 0.5)], [load(0, "left", "fix", ["x"])], periodic_x=4.0)
-    with pytest.raises(CaseError, match="velocity_table"):
-        build([body([0, 0, 4, 1], 0.5)], [load(0, "left", "velocity_table", [[0, 1, "free"],
-                                                                             [1, 1, 2]])])
-    b = body([0, 0, 1, 1], 0.5)
-    b["shape"] = {"kind": "polygon", "vertices": [[0, 0], [1, 0], [0, 1]]}
-    with pytest.raises(CaseError, match="rectangle` or `mesh"):
-        build([b])
+    assert e.value.table == "loads[0]" and e.value.key == "edge"
 
 
 def test_fem_scene_without_fem_bodies_does_not_import_scikit_fem():

@@ -1,4 +1,5 @@
-"""The meshfree component: options, boundary view, masses, loads, periodic join, imports."""
+"""The meshfree component: boundary view, masses, loads, periodic join, imports (its options
+and materials are checked by load_case: tests/test_case.py)."""
 
 import subprocess
 import sys
@@ -11,27 +12,6 @@ from tests.meshfree.meshfree_cases import grains, verlet
 
 SQUARE = {"kind": "rectangle", "bounds": [0.0, 0.0, 4.0, 4.0]}
 PENTAGON = {"kind": "polygon", "vertices": [[0.0, 0.0], [3.0, -0.5], [4.2, 1.9], [2.0, 3.7], [-0.8, 2.1]]}
-
-
-@pytest.mark.parametrize("opts, key", [
-    ({"support_nodes": 2}, "support_nodes"),
-    ({"support_nodes": 8.5}, "support_nodes"),
-    ({"gauss_points": 4}, "gauss_points"),
-    ({"coarsening": 0.5}, "coarsening"),
-    ({"integration_correction": "yes"}, "integration_correction"),
-    ({"table_dtype": "float16"}, "table_dtype"),
-    ({"supportnodes": 8}, "supportnodes"),
-])
-def test_options_invalid_raise_case_error(opts, key):
-    with pytest.raises(CaseError) as e:
-        grains(SQUARE, 1.0, options=opts)
-    assert e.value.table == "bodies[0].options" and e.value.key == key
-
-
-def test_component_non_meshfree_material_refused():
-    with pytest.raises(CaseError) as e:
-        grains(SQUARE, 1.0, model="rigid")
-    assert e.value.key == "material"
 
 
 def test_component_mass_is_density_times_area():
@@ -89,7 +69,7 @@ def test_component_boundary_velocity_of_rigid_motion():
 
 def test_component_fixed_bottom_carries_the_weight():
     g = -1e6  # m/s^2 = 1 um/us^2
-    loads = [{"index": 0, "body": "g0", "edge": "bottom", "kind": "fix", "value": ["x", "y"]}]
+    loads = [{"body": "g0", "edge": "bottom", "fix": ["x", "y"]}]
     comp = grains(SQUARE, 0.5, gravity=(0.0, g), damping=50.0, loads=loads)
     st = comp.init_state()
     dt = 0.5 * 2 / np.sqrt(comp.omega2_bulk())
@@ -102,9 +82,9 @@ def test_component_fixed_bottom_carries_the_weight():
 
 
 def test_component_pressure_balanced_by_fixed_edge():
-    loads = [{"index": 3, "body": "g0", "edge": "bottom", "kind": "fix", "value": ["y"]},
-             {"index": 5, "body": "g0", "edge": "top", "kind": "pressure", "value": 10.0},
-             {"index": 6, "body": "g0", "edge": "left", "kind": "fix", "value": ["x"]}]
+    loads = [{"body": "g0", "edge": "bottom", "fix": ["y"]},
+             {"body": "g0", "edge": "top", "pressure": 10.0},
+             {"body": "g0", "edge": "left", "fix": ["x"]}]
     comp = grains(SQUARE, 0.5, damping=50.0, loads=loads, model="linear-elastic")
     st = comp.init_state()
     dt = 0.5 * 2 / np.sqrt(comp.omega2_bulk())
@@ -125,8 +105,8 @@ def test_component_pressure_balanced_by_fixed_edge():
 
 
 def test_component_velocity_table_moves_edge_exactly():
-    rows = [[0.0, 0.0, None], [0.01, 2.0, None], [0.02, 2.0, None]]
-    loads = [{"index": 0, "body": "g0", "edge": "top", "kind": "velocity_table", "value": rows}]
+    rows = [[0.0, 0.0, "free"], [0.01, 2.0, "free"], [0.02, 2.0, "free"]]
+    loads = [{"body": "g0", "edge": "top", "velocity_table": rows}]
     comp = grains(SQUARE, 0.5, loads=loads)
     st = comp.init_state()
     dt = 0.3 * 2 / np.sqrt(comp.omega2_bulk())
@@ -139,12 +119,14 @@ def test_component_velocity_table_moves_edge_exactly():
     assert not comp.imposed[top, 1].any()
 
 
-def test_component_load_conflict_refused():
-    loads = [{"index": 0, "body": "g0", "edge": "top", "kind": "fix", "value": ["x"]},
-             {"index": 1, "body": "g0", "edge": "top", "kind": "velocity", "value": [1.0, None]}]
-    with pytest.raises(CaseError) as e:
+def test_component_loads_sharing_a_corner_refused():
+    # load_case refuses one edge imposed twice (tests/test_case.py); two edges share their
+    # corner nodes, which only the grain's nodes tell
+    loads = [{"body": "g0", "edge": "top", "fix": ["x"]},
+             {"body": "g0", "edge": "left", "velocity": [1.0, "free"]}]
+    with pytest.raises(CaseError, match="already imposed by loads") as e:
         grains(SQUARE, 0.5, loads=loads)
-    assert e.value.table == "loads[1]"
+    assert e.value.table == "loads[1]" and e.value.key == "edge"
 
 
 def test_component_periodic_strip_joined_end_to_end():
@@ -181,15 +163,15 @@ def test_scene_without_meshfree_imports_nothing_of_it():
 
 @pytest.mark.parametrize("kind", ["gravity", "pressure", "velocity"])
 def test_component_energy_ledger_balances(kind):
-    loads = [{"index": 0, "body": "g0", "edge": "bottom", "kind": "fix", "value": ["x", "y"]}]
+    loads = [{"body": "g0", "edge": "bottom", "fix": ["x", "y"]}]
     gravity = (0.0, 0.0)
     if kind == "gravity":
         gravity = (0.0, -1e6)
     elif kind == "pressure":
-        loads.append({"index": 1, "body": "g0", "edge": "top", "kind": "pressure", "value": 5.0})
+        loads.append({"body": "g0", "edge": "top", "pressure": 5.0})
     else:
-        loads.append({"index": 1, "body": "g0", "edge": "top", "kind": "velocity_table",
-                      "value": [[0.0, 0.0, 0.0], [0.02, 0.0, -0.5], [0.04, 0.0, 0.0]]})
+        loads.append({"body": "g0", "edge": "top",
+                      "velocity_table": [[0.0, 0.0, 0.0], [0.02, 0.0, -0.5], [0.04, 0.0, 0.0]]})
     comp = grains(SQUARE, 0.5, gravity=gravity, damping=5.0, loads=loads)
     st = comp.init_state()
     dt = 0.3 * 2 / np.sqrt(comp.omega2_bulk())
