@@ -52,7 +52,7 @@ def plot_scene(scene, ax=None, title=None):
     iface = model.interface
     colours = plt.get_cmap("tab10")
     groups = model.group_names
-    period = model.case.run.get("periodic_x")
+    period = model.case.run["periodic_x"]
     rig = model.component("rigid")
     if rig is not None:
         cs = state.comp[model.components.index(rig)]

@@ -130,7 +130,7 @@ def box_x(table, run):
     A periodic run (``run["periodic_x"]``) takes the period (an ``x`` given must span it);
     otherwise ``x`` is required.
     """
-    L = run.get("periodic_x")
+    L = run["periodic_x"]
     x = table.get("x")
     if L is not None:
         if x is not None and abs((x[1] - x[0]) - L) > 1e-9 * L:
