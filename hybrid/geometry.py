@@ -15,7 +15,7 @@ rigid bodies' masses): changing the order of an operation here changes the bits 
   computed about the vertices' mean (the rigid bodies' masses and inertias).
 * :func:`triangle_area`: signed areas of many triangles at once.
 * :func:`points_in_polygon`: even-odd test of many points.
-* :func:`polygon_defect` / :func:`polygon_is_simple`: the simplicity test of the case loader
+* :func:`polygon_defect`: the simplicity test of the case loader
   (edges that cross *or touch*, an edge folding back onto the next one).
 * :func:`min_image`: minimum-image differences along a periodic axis.
 * :func:`edge_mask`: the points on an edge of a box (the edge loads of FEM and meshfree
@@ -33,7 +33,6 @@ __all__ = [
     "triangle_area",
     "points_in_polygon",
     "polygon_defect",
-    "polygon_is_simple",
     "min_image",
     "edge_mask",
 ]
@@ -249,21 +248,6 @@ def polygon_defect(v):
         if hit.any():
             return ("cross", i, int(j[np.argmax(hit)]))
     return None
-
-
-def polygon_is_simple(v):
-    """True when no two edges of the polygon cross or touch (see :func:`polygon_defect`).
-
-    Parameters
-    ----------
-    v : (n, 2) float, µm
-
-    Returns
-    -------
-    bool
-    """
-    with np.errstate(all="ignore"):
-        return polygon_defect(v) is None
 
 
 def min_image(dx, period):

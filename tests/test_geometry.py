@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hybrid.geometry import (edge_mask, min_image, points_in_polygon, polygon_area, polygon_centroid,
-                             polygon_defect, polygon_is_simple, polygon_mass_properties,
+                             polygon_defect, polygon_mass_properties,
                              triangle_area)
 
 SQUARE = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
@@ -43,7 +43,6 @@ def test_polygon_defect_finds_crossings_touches_and_folds():
     touch = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 0.0], [2.0, 2.0]])  # vertex 2 on edge 0
     assert polygon_defect(touch)[0] in ("fold", "cross")
     assert polygon_defect(SQUARE) is None
-    assert polygon_is_simple(SQUARE) and not polygon_is_simple(bow)
 
 
 def test_min_image_wraps_into_half_periods():

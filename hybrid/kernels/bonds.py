@@ -13,16 +13,7 @@ from numba import njit, prange
 from ..laws.czm import HIST_BROKEN, czm_bond_update, czm_stored_energy
 from .contact_geometry import segment_frame
 
-__all__ = ["bond_forces", "bond_forces_parallel", "bond_openings"]
-
-
-@njit(cache=True)
-def bond_openings(x, seg, period, bond_pt, bond_seg, gap_out, xi_out):
-    """Gap (µm) and segment parameter of every bond's node, for setting up references."""
-    for k in range(bond_pt.shape[0]):
-        a, b, ln, tx, ty, xi, gap = segment_frame(x, seg, bond_pt[k], bond_seg[k], period)
-        gap_out[k] = gap
-        xi_out[k] = xi
+__all__ = ["bond_forces", "bond_forces_parallel"]
 
 
 @njit(cache=True, inline="always")

@@ -6,12 +6,10 @@ Area, mass properties and the point-in-polygon test are those of `hybrid/geometr
 
 import numpy as np
 
-from hybrid.geometry import points_in_polygon
 
 __all__ = [
     "sample_contour",
     "sample_chain",
-    "polygons_overlap",
     "triangulate_polygon",
 ]
 
@@ -62,34 +60,6 @@ def _segments_cross(p1, p2, q1, q2):
     return (d1 * d2 < 0) and (d3 * d4 < 0)
 
 
-def polygons_overlap(va, vb, tol=0.0):
-    """True when two simple polygons overlap by more than ``tol`` (µm) in depth.
-
-    Uses edge crossings and vertex containment; polygons that only touch (shared edges,
-    the vertices of one lying on the other's boundary) do not overlap.
-    """
-    va = np.asarray(va, float)
-    vb = np.asarray(vb, float)
-    for p in va:
-        if _depth_inside(p, vb) > tol:
-            return True
-    for p in vb:
-        if _depth_inside(p, va) > tol:
-            return True
-    # edge crossings with both ends outside (e.g. two thin rectangles in a cross)
-    ea, eb = np.roll(va, -1, axis=0), np.roll(vb, -1, axis=0)
-    for i in range(len(va)):
-        for j in range(len(vb)):
-            if _segments_cross(va[i], ea[i], vb[j], eb[j]):
-                mid = 0.5 * (va[i] + ea[i])
-                if _depth_inside(mid, vb) > tol:
-                    return True
-                mid = 0.5 * (vb[j] + eb[j])
-                if _depth_inside(mid, va) > tol:
-                    return True
-    return False
-
-
 def triangulate_polygon(v):
     """Triangles of a simple polygon by ear clipping (for pictures and exports).
 
@@ -128,13 +98,3 @@ def triangulate_polygon(v):
     return np.array(tri, np.int64).reshape(-1, 3)
 
 
-def _depth_inside(p, v):
-    """Distance of p to the boundary of polygon v when p is strictly inside, else 0."""
-    if not points_in_polygon(p, v)[0]:
-        return 0.0
-    a = v
-    d = np.roll(v, -1, axis=0) - a
-    L2 = np.einsum("ij,ij->i", d, d)
-    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
-    c = a + t[:, None] * d
-    return float(np.min(np.linalg.norm(c - p, axis=1)))

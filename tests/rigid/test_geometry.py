@@ -8,7 +8,7 @@ from scipy.spatial import ConvexHull
 from hybrid.geometry import polygon_area, polygon_mass_properties
 from hybrid.rigid.component import periodic_chains
 from hybrid.geometry import shape_polygon
-from hybrid.rigid.geometry import polygons_overlap, sample_contour
+from hybrid.rigid.geometry import sample_contour
 
 
 def _random_convex(rng, n=12, scale=10.0, shift=50.0):
@@ -59,11 +59,3 @@ def test_geometry_periodic_chains_close_across_seam():
     np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0)
     # bottom runs +x (material above, on the left), top runs -x
     assert np.all(d[:20, 0] > 0) and np.all(d[20:, 0] < 0)
-
-
-def test_geometry_overlap():
-    a = shape_polygon({"kind": "rectangle", "bounds": [0, 0, 1, 1]})
-    b = shape_polygon({"kind": "rectangle", "bounds": [1, 0, 2, 1]})
-    c = shape_polygon({"kind": "rectangle", "bounds": [0.5, 0.5, 2, 2]})
-    assert not polygons_overlap(a, b)
-    assert polygons_overlap(a, c)
