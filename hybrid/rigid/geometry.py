@@ -1,11 +1,10 @@
-"""Polygon geometry for rigid bodies: case shapes, boundary points, overlap, triangles.
+"""Polygon geometry for rigid bodies: boundary points and triangles.
 
 All functions are pure and work on ``(n, 2)`` float arrays of counter-clockwise vertices (µm).
-Area, mass properties and the point-in-polygon test are those of `hybrid/geometry.py`.
+Outlines, area, mass properties and the point-in-polygon test are those of `hybrid/geometry.py`.
 """
 
 import numpy as np
-
 
 __all__ = [
     "sample_contour",
