@@ -553,38 +553,28 @@ def test_case_case_passes_through():
     assert load_case(case) is case
 
 
-@pytest.mark.parametrize("options, key", [
-    ({"support": 2.5}, "support"),
-    ({"support_nodes": 2}, "support_nodes"),
-    ({"support_nodes": 8.5}, "support_nodes"),
-    ({"gauss_points": 2}, "gauss_points"),
-    ({"gauss_points": 4}, "gauss_points"),
-    ({"coarsening": 0.5}, "coarsening"),
-    ({"integration_correction": "yes"}, "integration_correction"),
-    ({"table_dtype": "float16"}, "table_dtype"),
+@pytest.mark.parametrize("body, options, key", [  # bodies[1] is meshfree, bodies[2] FEM
+    (1, {"support": 2.5}, "support"),
+    (1, {"support_nodes": 2}, "support_nodes"),
+    (1, {"support_nodes": 8.5}, "support_nodes"),
+    (1, {"gauss_points": 2}, "gauss_points"),
+    (1, {"gauss_points": 4}, "gauss_points"),
+    (1, {"coarsening": 0.5}, "coarsening"),
+    (1, {"integration_correction": "yes"}, "integration_correction"),
+    (1, {"table_dtype": "float16"}, "table_dtype"),
+    (2, {"grade_edge": "middle"}, "grade_edge"),
+    (2, {"grade_ratio": 3.0}, "grade_ratio"),
+    (2, {"grade_ratio": [1.2]}, "grade_ratio"),
+    (2, {"max_spacing": 0.5}, "max_spacing"),
+    (2, {"parallel": 1}, "parallel"),
+    (2, {"paralel": True}, "paralel"),
 ])
-def test_case_meshfree_options_checked_on_load(options, key):
+def test_case_body_options_checked_on_load(body, options, key):
     raw = full_case()
-    raw["bodies"][1]["options"] = options
+    raw["bodies"][body]["options"] = options
     with pytest.raises(CaseError) as info:
         load_case(raw)
-    assert info.value.table == "bodies[1].options" and info.value.key == key
-
-
-@pytest.mark.parametrize("options, key", [
-    ({"grade_edge": "middle"}, "grade_edge"),
-    ({"grade_ratio": 3.0}, "grade_ratio"),
-    ({"grade_ratio": [1.2]}, "grade_ratio"),
-    ({"max_spacing": 0.5}, "max_spacing"),
-    ({"parallel": 1}, "parallel"),
-    ({"paralel": True}, "paralel"),
-])
-def test_case_fem_options_checked_on_load(options, key):
-    raw = full_case()
-    raw["bodies"][2]["options"] = options
-    with pytest.raises(CaseError) as info:
-        load_case(raw)
-    assert info.value.table == "bodies[2].options" and info.value.key == key
+    assert info.value.table == f"bodies[{body}].options" and info.value.key == key
 
 
 def test_case_fem_options_normalised():
