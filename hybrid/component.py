@@ -169,9 +169,15 @@ class Component(ABC):
     #: guard names the largest velocity and force, and the row of a non-finite value
     node_keys = ()
 
+    #: (n_bodies + 1,) int64: where each body's nodes start in its node arrays (deformable
+    #: components; None: no node arrays)
+    body_node = None
+
     def row_bodies(self):
         """(n_rows,) int64: the global body of each row of its ``node_keys`` arrays."""
-        return np.zeros(0, np.int64)
+        if self.body_node is None:
+            return np.zeros(0, np.int64)
+        return np.repeat(self.body_index, np.diff(self.body_node)).astype(np.int64)
 
     def describe_row(self, row):
         """``"body 'name' node k"`` (k counted within the body) of a row of its node arrays."""

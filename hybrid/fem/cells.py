@@ -25,5 +25,5 @@ def node_cells(comp):
     for g in comp.groups:
         ct = CELL_TYPE[g["element"]]
         blocks.append((ct, orient_ccw(ct, g["nodes"], comp.node_X, comp.period or None)))
-    node_body = np.repeat(np.arange(len(comp.bodies)), np.diff(comp.body_node_offset))
+    node_body = np.repeat(np.arange(len(comp.bodies)), np.diff(comp.body_node))
     return group_cells(_group_nodes(comp), blocks, node_body, [b["name"] for b in comp.bodies])

@@ -1,7 +1,7 @@
 """The FEM component: every ``model = "fem"`` body of a scene in flat arrays.
 
 See docs/architecture.md for the protocol and docs/physics.md (section 7.1) for the modelling choices.
-Nodes of all bodies are numbered body after body (``body_node_offset``), each body in
+Nodes of all bodies are numbered body after body (``body_node``), each body in
 reverse Cuthill-McKee order so the block-CSR product streams through memory.
 """
 
@@ -134,7 +134,7 @@ class FemComponent(Component):
                                   "facets": fac}
             off += n
         self.n_nodes = off
-        self.body_node_offset = np.array([b["offset"] for b in self.bodies] + [off], np.int64)
+        self.body_node = np.array([b["offset"] for b in self.bodies] + [off], np.int64)
         self.node_X = np.ascontiguousarray(np.vstack(X)) if X else np.zeros((0, 2))
         self.node_mass = np.concatenate(mass) if mass else np.zeros(0)
         self.node_damping = np.concatenate(damp) if damp else np.zeros(0)
@@ -188,7 +188,7 @@ class FemComponent(Component):
         local[nodes] = np.arange(len(nodes))
         self.boundary_node = nodes.astype(np.int64)
         self.boundary_segments = np.ascontiguousarray(local[segs])
-        body_of_node = np.repeat(np.arange(len(self.bodies)), np.diff(self.body_node_offset))
+        body_of_node = np.repeat(np.arange(len(self.bodies)), np.diff(self.body_node))
         self.boundary_body = self.body_index[body_of_node[nodes]] if len(nodes) else np.zeros(0, np.int64)
         self.boundary_rigid = np.zeros(len(nodes), bool)
         # tributary lengths of a uniform traction: P1/Q1 L/2 each end; P2 L/6, 2L/3, L/6
@@ -337,9 +337,6 @@ class FemComponent(Component):
 
     # ----------------------------------------------------------------- the guard
     node_keys = ("node_x", "node_v", "node_f")
-
-    def row_bodies(self):
-        return np.repeat(self.body_index, np.diff(self.body_node_offset)).astype(np.int64)
 
     def inverted(self, st):
         return bool(st["inverted"][0])

@@ -408,9 +408,6 @@ class MeshfreeComponent(Component):
 
     node_keys = ("node_u", "node_v", "node_f")
 
-    def row_bodies(self):
-        return np.repeat(self.body_index, np.diff(self.body_node)).astype(np.int64)
-
     def inverted(self, st):
         return bool(st["_bad"][0])
 
