@@ -5,8 +5,6 @@ import os
 
 import numpy as np
 
-from hybrid.verify.impacts import crossing_time  # noqa: F401  (the tests' import)
-
 
 def rigid_case(bodies, contacts, duration=1e-3, dt="auto", dt_safety=0.1, output_interval=None,
                periodic_x=None, loads=(), density=2700.0, gravity=(0.0, 0.0), output=None):

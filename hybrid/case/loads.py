@@ -10,7 +10,7 @@ normalised to ``{"index", "body", "edge", "kind", "value"}`` with ``"free"`` com
 from hybrid.case.check import as_real, as_real_or_free, check_keys, get_one_of, get_vec2
 from hybrid.geometry import EDGES
 
-__all__ = ["validate_loads", "LOAD_KINDS", "EDGES"]
+__all__ = ["validate_loads", "LOAD_KINDS"]
 
 LOAD_KINDS = ("fix", "velocity", "velocity_table", "pressure", "force", "force_table",
               "damper", "damper_table")

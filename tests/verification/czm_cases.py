@@ -12,7 +12,6 @@ import numpy as np
 
 import hybrid
 from hybrid.integrate import energies
-from hybrid.laws.czm import HIST_D, HIST_D_FATIGUE  # noqa: F401  (re-exported)
 
 __all__ = ["MATERIALS", "law", "pair_case", "rotate_case", "rigid_line_case", "body_sums",
            "pair_moment", "InterfaceWork", "bond_gaps", "contact_gaps", "run_steps", "ledger_error", "build"]
