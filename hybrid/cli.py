@@ -1,4 +1,4 @@
-"""Command line: ``hybrid run | info | plot | export | report``.
+"""Command line: ``hybrid run | info | plot | export | report | study``.
 
 Errors of the user's input are printed as one line (file, table, key, value, message) with
 exit status 2; nothing is written when a case is refused.
@@ -122,6 +122,17 @@ def _cmd_report(args):
     return 0
 
 
+def _add_studies(sub):
+    from .study import studies
+
+    st = sub.add_parser("study", help="run a study (CSV tables and PNG figures into a folder)")
+    names = st.add_subparsers(dest="study", required=True)
+    for name, mod in studies().items():
+        q = names.add_parser(name, help=mod.HELP)
+        mod.add_arguments(q)
+        q.set_defaults(func=mod.main)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="hybrid", description="Grain-scale abrasive wear simulator")
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -157,6 +168,7 @@ def main(argv=None):
     rp.add_argument("--movie", action="store_true", help="also an animated GIF of the damage")
     rp.add_argument("--every", type=_positive, metavar="K", help="movie: every K-th frame (default: about 100 frames)")
     rp.set_defaults(func=_cmd_report)
+    _add_studies(sub)
     args = p.parse_args(argv)
     from .errors import CaseError, RunInterrupted, SimulationError
     from .io.frames import ResultFileError
