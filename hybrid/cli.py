@@ -1,10 +1,11 @@
-"""Command line: ``hybrid run | info | plot | export | report | study``.
+"""Command line: ``hybrid run | info | plot | export | report | sweep | fit | study``.
 
 Errors of the user's input are printed as one line (file, table, key, value, message) with
 exit status 2; nothing is written when a case is refused.
 """
 
 import argparse
+import os
 import sys
 
 __all__ = ["main"]
@@ -115,11 +116,69 @@ def _positive(text):
     return k
 
 
+def _count(text):
+    try:
+        k = int(text)
+    except ValueError:
+        k = -1
+    if k < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return k
+
+
 def _cmd_report(args):
     from .report import make_report
 
     make_report(args.result, args.output, times=args.times, movie=args.movie, every=args.every)
     return 0
+
+
+def _cmd_sweep(args):
+    from .sweep.spec import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep, base=args.base)  # every point validated before any run
+    folder = args.output or os.path.splitext(os.path.basename(args.sweep))[0]
+    if args.dry_run:
+        print(f"{args.sweep}: {len(sweep.points)} points, base {sweep.base}, into {folder}/")
+        for name, p in zip(sweep.names, sweep.params):
+            where = os.path.join(folder, f"{name}.h5")
+            from .sweep.points import result_state
+
+            print(f"  {name:<40} {', '.join(f'{k} = {v!r}' for k, v in p.items())}  [{result_state(where)}]")
+        return 0
+    rows, csv_path = run_sweep(sweep, folder, workers=args.workers, scheduler=args.scheduler,
+                               progress=not args.quiet, threads_per_worker=args.threads)
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "skipped", "failed")}
+    for r in rows:
+        if r["status"] == "failed":
+            print(f"hybrid: point {r['name']} failed: {r['error']}", file=sys.stderr)
+        elif r.get("wear_status") not in (None, "steady") and not args.quiet:
+            print(f"note: point {r['name']}: {r['wear_status']} ({r.get('wear_note', '')})")
+    print(f"{csv_path}: {counts['done']} run, {counts['skipped']} skipped (complete), {counts['failed']} failed")
+    return 1 if counts["failed"] else 0
+
+
+def _cmd_fit(args):
+    from .sweep.fit import fit_summary, plot_fits, write_fits
+
+    fits = [fit_summary(path, args.x) for path in args.summary]
+    folder = args.output or os.path.dirname(os.path.abspath(args.summary[0]))
+    os.makedirs(folder, exist_ok=True)
+    for f in fits:
+        for name, x, reason in f["left_out"]:
+            print(f"left out: {f['summary']}: {name} ({f['x']} = {x:g}): {reason}")
+        ft = f["fit"]
+        if ft is None:
+            print(f"{f['summary']}: {f['message']}")
+            continue
+        lo, hi = ft["exponent_ci"]
+        paper = f", paper {f['paper'][0]:g} {f['x']}^{f['paper'][1]:g}" if f["paper"] else ""
+        print(f"{f['summary']}: rate = {ft['prefactor']:.4g} {f['x']}^{ft['exponent']:.4f} "
+              f"(95 % interval of the exponent [{lo:.4g}, {hi:.4g}], R^2 {ft['r2']:.4f}, "
+              f"{ft['n']} points){paper}" + (f"; {f['message']}" if f["message"] else ""))
+    print(write_fits(fits, os.path.join(folder, "fit.csv")))
+    print(plot_fits(fits, os.path.join(folder, "fit.png")))
+    return 0 if all(f["fit"] is not None for f in fits) else 1
 
 
 def _add_studies(sub):
@@ -168,6 +227,24 @@ def main(argv=None):
     rp.add_argument("--movie", action="store_true", help="also an animated GIF of the damage")
     rp.add_argument("--every", type=_positive, metavar="K", help="movie: every K-th frame (default: about 100 frames)")
     rp.set_defaults(func=_cmd_report)
+    sw = sub.add_parser("sweep", help="run a sweep file: one run per point, on dask (summary.csv)")
+    sw.add_argument("sweep", help="sweep file (.toml): a base case and axes of values (docs/sweeps.md)")
+    sw.add_argument("-o", "--output", help="folder of the result files and summary.csv "
+                    "(default: the sweep file's name, in the current folder)")
+    sw.add_argument("--base", help="another base case file, e.g. cases/wear_paper.toml (full scale)")
+    sw.add_argument("--workers", type=_count, metavar="N", help="worker processes of the local "
+                    "cluster (default: one per core; 0: serially in this process)")
+    sw.add_argument("--threads", type=_positive, metavar="T", help="numba threads per worker (default 1)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing dask cluster "
+                    "(tcp://host:8786), e.g. a SLURMCluster's (docs/sweeps.md)")
+    sw.add_argument("--dry-run", action="store_true", help="validate and list the points, run nothing")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no notes")
+    sw.set_defaults(func=_cmd_sweep)
+    ft = sub.add_parser("fit", help="power-law fit of the steady wear rate of sweeps (fit.csv, fit.png)")
+    ft.add_argument("summary", nargs="+", help="summary.csv of hybrid sweep (several: one panel each)")
+    ft.add_argument("--x", help="the parameter column (default: the first of each summary)")
+    ft.add_argument("-o", "--output", help="folder for fit.csv and fit.png (default: the first summary's)")
+    ft.set_defaults(func=_cmd_fit)
     _add_studies(sub)
     args = p.parse_args(argv)
     from .errors import CaseError, RunInterrupted, SimulationError

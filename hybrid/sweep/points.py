@@ -141,7 +141,8 @@ def _run_point(name, tables, base_dir, path):
                 run(case, out=path, overwrite=True, progress=False)
         row["status"] = "done"
         row["resumed"] = bool(resume)
-        _store_cpu(path, time.process_time() - c0)
+        row["cpu_time_s"] = time.process_time() - c0
+        _store_cpu(path, row["cpu_time_s"])
     except BaseException as e:  # noqa: BLE001 - a point's failure is a row, not a crash
         from ..errors import RunInterrupted
 
@@ -150,7 +151,8 @@ def _run_point(name, tables, base_dir, path):
         row["error"] = _one_line(e)
     finally:
         row["wall_time_s"] = time.perf_counter() - t0
-        row["cpu_time_s"] = time.process_time() - c0
+        if row["status"] != "done":  # a done point's CPU time is the one stored in its file
+            row["cpu_time_s"] = time.process_time() - c0
         ours = sorted({" ".join(str(w.message).split()) for w in caught
                        if w.category.__module__.startswith("hybrid")})
         row["warnings"] = "; ".join(ours)
@@ -198,7 +200,7 @@ def _cluster(workers, threads):
 
     env = {k: str(threads) for k in THREAD_ENV}
     return LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True,
-                        dashboard_address=None, env=env, silence_logs=40)
+                        dashboard_address=":0", env=env, silence_logs=40)
 
 
 def run_points(points, folder, *, workers=None, scheduler=None, progress=True, threads_per_worker=None):
