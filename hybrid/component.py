@@ -138,6 +138,21 @@ class Component(ABC):
         """Largest mass-proportional damping rate (1/µs) of its materials."""
         return 0.0
 
+    # --- the assembled linearised operator (hybrid/spectrum.py) -----------------------
+    #: state keys of its DOF velocity and DOF force arrays (the same shape): the operator
+    #: moves its boundary points through `boundary_kinematics` with trial velocities in
+    #: the first and reads `add_boundary_forces` from a zeroed second (None: no DOFs)
+    dof_keys = None
+
+    def dof_inv_mass(self, st):
+        """Inverse mass of every DOF, shaped like ``st[dof_keys[0]]``; 0 where imposed."""
+        raise NotImplementedError(f"the {self.kind} component offers no DOF masses")
+
+    def stiffness_action(self, u, f):
+        """``f -= K u``: the bulk stiffness at the reference state (small strain) applied
+        to DOF displacements ``u`` (shaped like the DOF arrays).  Default: no internal
+        springs (rigid bodies)."""
+
     # --- output ---------------------------------------------------------------------
     @abstractmethod
     def energies(self, st):

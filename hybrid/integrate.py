@@ -56,6 +56,8 @@ def _estimate(model, state):
     (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`."""
     iface = model.interface
     rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
+    if model.dt_estimate == "lanczos":
+        return _estimate_lanczos(model, state, rec)
     w2 = 0.0
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
@@ -78,9 +80,82 @@ def _estimate(model, state):
     else:
         lim[2:] = _stiffest_record(model, ci, rec)
         lim[0] = 2 if lim[4] >= 0 and iface.law_is_czm[lim[4]] else 3
+    return _critical(model, w2, rate, rec), lim
+
+
+def _critical(model, w2, rate, rec):
+    """The critical step of the largest squared frequency ``w2`` (1/µs^2) with contact
+    damping and the mass-proportional ``rate`` (1/µs): (2 / w) (sqrt(1 + zeta^2) - zeta)."""
     w = np.sqrt(w2)
-    zeta = (iface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
-    return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta), lim
+    zeta = (model.interface.max_zeta if rec["count"] else 0.0) + rate / (2.0 * w)
+    return 2.0 / w * (np.sqrt(1.0 + zeta * zeta) - zeta)
+
+
+#: the assembled eigenvalue is computed again once the intact bonds have fallen below this
+#: fraction of those it held (removing bonds only lowers it: the refresh keeps it tight)
+LANCZOS_REFRESH = 0.9
+
+
+def _bonded_spectrum(model, state):
+    """``state.timestep["lanczos"]`` = [omega^2 (1/µs^2), intact bonds, component, body,
+    row, computations]: the assembled bulk + bond eigenvalue (`hybrid.spectrum`), computed
+    at set-up and again when the intact bonds fall below `LANCZOS_REFRESH` of its count;
+    ``state.timestep["lanczos_coupled"]`` (n_components,) the components it acts on."""
+    from .laws.czm import HIST_BROKEN
+    from .spectrum import largest_bonded_eigenvalue
+
+    ts = state.timestep
+    si = state.iface
+    intact = int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
+    old = ts.get("lanczos")
+    if old is None or intact < LANCZOS_REFRESH * old[1]:
+        w2, (ci, body, row), nb, coupled = largest_bonded_eigenvalue(model, state)
+        n = old[5] + 1 if old is not None else 1
+        ts["lanczos"] = np.array([w2, nb, ci, body, row, n], np.float64)
+        ts["lanczos_coupled"] = coupled
+    return ts["lanczos"], ts["lanczos_coupled"].astype(bool)
+
+
+def _estimate_lanczos(model, state, rec):
+    """``dt_estimate = "lanczos"`` (docs/physics.md section 10).
+
+    The Mohr-Coulomb springs of the candidate contacts not held by an intact bond are
+    bounded by each component's `omega2_contact` on those records, b_c: the pair shares
+    make them a block-diagonal bound, by component, of the coupled springs (Young's
+    inequality).  On the components the assembled bulk + bond operator acts on, its
+    eigenvalue L adds to them (Weyl); the other components see only their own b_c:
+    omega^2 <= max(L + max_coupled b_c, max_others b_c).
+    """
+    spec, coupled = _bonded_spectrum(model, state)
+    lim = np.full(5, -1, np.int64)
+    mc = _select(rec, ~state.iface["grp_skip"]) if rec["count"] else rec
+    best = (-1.0, -1, 0.0)  # (total, component, its Mohr-Coulomb part)
+    rate = 0.0
+    for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
+        b = c.omega2_contact(cs, mc)
+        total = b + (float(spec[0]) if coupled[ci] else 0.0)
+        if total > best[0]:
+            best = (total, ci, b)
+        rate = max(rate, c.damping_rate())
+    w2, ci, b = best
+    if w2 <= 0.0:
+        lim[0] = 4 if rate > 0.0 else 0
+        return (2.0 / rate if rate > 0.0 else np.inf), lim
+    if b < w2 - b:
+        lim[0] = 2 if spec[1] > 0 else 1
+        lim[1], lim[2] = int(spec[2]), int(spec[3])
+    else:
+        lim[1] = ci
+        lim[2:] = _stiffest_record(model, ci, mc)
+        lim[0] = 3
+    return _critical(model, w2, rate, rec), lim
+
+
+def _select(rec, keep):
+    """The contact records where ``keep`` (count,) bool holds."""
+    out = {k: v[keep] for k, v in rec.items() if k != "count"}
+    out["count"] = int(np.count_nonzero(keep))
+    return out
 
 
 def _stiffest_record(model, ci, rec):

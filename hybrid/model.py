@@ -24,6 +24,7 @@ class Model:
     dt_mode : "auto" or "fixed"
     dt_fixed : float, µs (fixed mode)
     dt_safety : float
+    dt_estimate : "bounds" or "lanczos" (``[run] dt_estimate``, `hybrid.integrate`)
     """
 
     case: object
@@ -39,6 +40,7 @@ class Model:
     dt_mode: str = "auto"
     dt_fixed: float = 0.0
     dt_safety: float = 0.5
+    dt_estimate: str = "bounds"
 
     def component(self, kind):
         """The component of one model kind, or None when the scene has none."""

@@ -129,7 +129,7 @@ def build_scene(case, extra_components=()):
                   omega2_bulk=tuple(c.omega2_bulk() for c in components), threads=threads,
                   dt_mode="auto" if dt == "auto" else "fixed",
                   dt_fixed=0.0 if dt == "auto" else float(dt),
-                  dt_safety=float(case.run["dt_safety"]))
+                  dt_safety=float(case.run["dt_safety"]), dt_estimate=case.run["dt_estimate"])
     state = State()
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)

@@ -42,6 +42,8 @@ __all__ = ["Case", "load_case"]
 
 TABLES = ("run", "materials", "bodies", "loads", "contacts", "generators", "wear", "output")
 MATERIAL_MODELS = ("neo-hookean", "linear-elastic", "rigid")
+#: ``[run] dt_estimate``: per-component bounds, or the assembled bulk + bond spectrum
+DT_ESTIMATES = ("bounds", "lanczos")
 BODY_MODELS = ("rigid", "meshfree", "fem")
 ELEMENTS = ("P1", "P2", "Q1")
 SHAPES = ("polygon", "rectangle", "disc", "mesh")
@@ -93,7 +95,7 @@ class Case:
 
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
-                      "gravity", "checkpoint_interval", "max_energy_error", "threads"),
+                      "gravity", "checkpoint_interval", "max_energy_error", "threads", "dt_estimate"),
                required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
@@ -103,6 +105,7 @@ def _run(w, t):
         "duration": duration,
         "dt": dt,
         "dt_safety": get_real(w, t, "dt_safety", 0.5, gt=0, le=1),
+        "dt_estimate": get_choice(w, t, "dt_estimate", DT_ESTIMATES, "bounds"),
         "output_interval": get_real(w, t, "output_interval", duration / 100, gt=0),
         "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
         "periodic_x": get_real(w, t, "periodic_x", None, gt=0),

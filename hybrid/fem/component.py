@@ -292,19 +292,31 @@ class FemComponent(Component):
         """Largest eigenvalue (1/µs^2) of M^-1 K of the free bodies (initial tangent)."""
         return _largest_eig(self.K, np.repeat(self.node_mass, 2))
 
+    dof_keys = ("node_v", "node_f")
+
+    def dof_inv_mass(self, st):
+        """(n_nodes, 2): the lumped inverse masses, 0 on the DOFs its loads impose."""
+        return self.inv_mass_free
+
+    def stiffness_action(self, u, f):
+        """``f -= K u`` with the initial tangent ``K`` (the one `omega2_bulk` reads)."""
+        f.reshape(-1)[:] -= self.K @ np.ravel(u)
+
     def omega2_contact(self, st, rec):
         """Largest squared angular frequency (1/µs^2) added by contact springs on FEM nodes.
 
         ``rec``: the interface's contact records (``count``, ``a_body``, ``b_body``,
         ``a_point``, ``b_point0``, ``b_point1``, ``xi``, ``k_n``, ``k_t`` N/m/µm, ``a_w``,
-        ``b_w`` inverse masses).  Each record adds ``f k (w)`` to the node(s) of this
+        ``b_w`` inverse masses).  Each record adds ``f k w``, k = max(k_n, k_t), to the node(s) of this
         component it touches, ``f = 1 + sqrt(w_other / w_self)`` sharing the pair's stiffness
         between its sides (exact against a fixed body), segment ends weighted by ``1 - xi``
         and ``xi``; springs on one node add up; the bound is the largest node sum.
         """
         if not rec.get("count"):
             return 0.0
-        k = rec["k_n"] + rec["k_t"]
+        # the normal and tangential springs act in orthogonal directions: the larger bounds
+        # the pair (k_n n n^T + k_t t t^T has the eigenvalues k_n and k_t)
+        k = np.maximum(rec["k_n"], rec["k_t"])
         pts, vals = [], []
         for side in ("a", "b"):
             mine = np.isin(rec[f"{side}_body"], self.body_index)

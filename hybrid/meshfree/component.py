@@ -344,6 +344,16 @@ class MeshfreeComponent(Component):
 
         return largest_eigenvalue(self)
 
+    dof_keys = ("node_v", "node_f")
+
+    def dof_inv_mass(self, st):
+        """(n_nodes, 2): the lumped inverse masses, 0 on imposed DOFs (loads, frozen grains)."""
+        return np.where(st["imposed"], 0.0, self.node_inv_mass[:, None])
+
+    def stiffness_action(self, u, f):
+        """``f -= K u``: the small-strain internal force of ``u`` (the stepping kernel)."""
+        self.internal_forces(np.ascontiguousarray(u), f, linear=True)
+
     def omega2_contact(self, st, rec):
         """Bound on the largest eigenvalue of M^-1 K_c, K_c = sum_b k_b phi_b phi_b^T (1/µs^2),
         the stiffness per boundary point taken from the interface's contact records

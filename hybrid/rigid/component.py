@@ -242,6 +242,12 @@ class RigidComponent(Component):
     def damping_rate(self):
         return max(float(self.damping.max()) if len(self.damping) else 0.0, self.damper_rate)
 
+    dof_keys = ("u", "f_if")
+
+    def dof_inv_mass(self, st):
+        """(n_bodies, 3): 1/m, 1/m, 1/I; 0 on imposed DOFs (fixed, driven, frozen bodies)."""
+        return np.where(st["imposed"], 0.0, 1.0 / self.mass)
+
     def omega2_contact(self, st, rec):
         """Largest eigenvalue of M^-1 K_contact over bodies, K built per body (3x3).
 
