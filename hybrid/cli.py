@@ -146,6 +146,14 @@ def _cmd_sweep(args):
 
             print(f"  {name:<40} {', '.join(f'{k} = {v!r}' for k, v in p.items())}  [{result_state(where)}]")
         return 0
+    if args.summarize:
+        from .sweep.spec import summarize_sweep
+
+        rows, csv_path = summarize_sweep(sweep, folder)
+        counts = {s: sum(r["status"] == s for r in rows) for s in ("skipped", "incomplete", "missing")}
+        print(f"{csv_path}: {counts['skipped']} complete, {counts['incomplete']} incomplete, "
+              f"{counts['missing']} missing (nothing run)")
+        return 0
     rows, csv_path = run_sweep(sweep, folder, workers=args.workers, scheduler=args.scheduler,
                                progress=not args.quiet, threads_per_worker=args.threads)
     counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "skipped", "failed")}
@@ -238,6 +246,8 @@ def main(argv=None):
     sw.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing dask cluster "
                     "(tcp://host:8786), e.g. a SLURMCluster's (docs/sweeps.md)")
     sw.add_argument("--dry-run", action="store_true", help="validate and list the points, run nothing")
+    sw.add_argument("--summarize", action="store_true", help="write summary.csv from the result files "
+                    "already in the folder, run nothing (a sweep running elsewhere)")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no notes")
     sw.set_defaults(func=_cmd_sweep)
     ft = sub.add_parser("fit", help="power-law fit of the steady wear rate of sweeps (fit.csv, fit.png)")

@@ -123,6 +123,8 @@ def fit_summary(path, x=None):
         xv, rate = _float(r[x]), _float(r[RATE])
         if r["status"] == "failed":
             left.append((r["name"], xv, f"failed: {r.get('error') or 'no error text'}"))
+        elif r["status"] not in ("done", "skipped"):
+            left.append((r["name"], xv, f"{r['status']}: not run to its end"))
         elif not math.isfinite(rate):
             left.append((r["name"], xv, f"{r.get('wear_status') or 'no rate'}: {r.get('wear_note') or ''}".rstrip(": ")))
         elif rate <= 0:

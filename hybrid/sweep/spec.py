@@ -12,7 +12,7 @@ import os
 
 from ..errors import CaseError
 
-__all__ = ["Sweep", "load_sweep", "run_sweep", "write_summary", "SWEEP_KEYS", "AXIS_KEYS"]
+__all__ = ["Sweep", "load_sweep", "run_sweep", "summarize_sweep", "write_summary", "SWEEP_KEYS", "AXIS_KEYS"]
 
 SWEEP_KEYS = ("base", "combine", "set", "axes")
 AXIS_KEYS = ("label", "key", "keys", "values")
@@ -244,6 +244,45 @@ def write_summary(rows, params, labels, path):
     return path
 
 
+def _default_folder(sweep):
+    return os.path.splitext(os.path.basename(sweep.path))[0] if sweep.path != "<dict>" else "sweep"
+
+
+def summarize_sweep(sweep, folder=None):
+    """Write ``folder/summary.csv`` from the result files already there, running nothing
+    (a sweep still running elsewhere, on a cluster).  A complete point reads as
+    ``"skipped"``, a point without a file as ``"missing"``, an unfinished one as
+    ``"incomplete"`` (its scalars so far, ``completed`` false).
+
+    Returns
+    -------
+    (list of dict, str): the rows and the summary CSV's path.
+    """
+    from .points import _one_line, _run_point, _summarise, point_case, result_state
+    from .summary import point_summary
+
+    if not isinstance(sweep, Sweep):
+        sweep = load_sweep(sweep)
+    folder = os.path.abspath(folder or _default_folder(sweep))
+    rows = []
+    for (name, case), p in zip(sweep.points, sweep.params):
+        path = os.path.join(folder, f"{name}.h5")
+        state = result_state(path)
+        if state == "complete":
+            row = _summarise(_run_point(name, *point_case(case, 1), path))
+        else:
+            row = {"name": name, "status": state, "error": None, "result": path, "warnings": ""}
+            if state == "incomplete":
+                try:
+                    row.update(point_summary(path))
+                except Exception as e:  # noqa: BLE001 - not readable yet: say so
+                    row["error"] = _one_line(e)
+        row["params"] = dict(p)
+        rows.append(row)
+    os.makedirs(folder, exist_ok=True)
+    return rows, write_summary(rows, sweep.params, sweep.labels, os.path.join(folder, "summary.csv"))
+
+
 def run_sweep(sweep, folder=None, *, workers=None, scheduler=None, progress=True, threads_per_worker=None):
     """Run a sweep's points into ``folder`` and write ``folder/summary.csv``.
 
@@ -265,8 +304,7 @@ def run_sweep(sweep, folder=None, *, workers=None, scheduler=None, progress=True
     if not isinstance(sweep, Sweep):
         sweep = load_sweep(sweep)
     if folder is None:
-        stem = os.path.splitext(os.path.basename(sweep.path))[0] if sweep.path != "<dict>" else "sweep"
-        folder = stem
+        folder = _default_folder(sweep)
     rows = run_points(sweep.points, folder, workers=workers, scheduler=scheduler, progress=progress,
                       threads_per_worker=threads_per_worker)
     for row, p in zip(rows, sweep.params):

@@ -17,7 +17,9 @@ def point_summary(path):
 
     The steady wear rate is the one of ``hybrid report`` (`hybrid.phases.detect_phases` on
     the whole h_w(t) of ``/wear``): the slope of the least-squares line over the detected
-    steady phase.
+    steady phase.  A run that ejected no grain has no wear (NaN, ``"no wear"``): its h_w
+    moved by the deformation of the matrix only, and the detector's slope of that is not a
+    wear rate.
 
     Parameters
     ----------
@@ -29,7 +31,8 @@ def point_summary(path):
         ``completed`` (bool), ``t_end_us`` (µs, last frame);
         ``steady_rate_um_per_us`` (µm/µs, NaN when no steady phase is detected),
         ``steady_start_us``, ``steady_end_us`` (µs, NaN likewise);
-        ``wear_status``: ``"steady"`` (a rate), ``"no wear"`` (h_w does not rise),
+        ``wear_status``: ``"steady"`` (a rate), ``"no wear"`` (no grain ejected, so h_w
+        moved by deformation alone, or h_w does not rise),
         ``"no steady phase"`` (too few frames ...) or ``"no wear probe"`` (no ``/wear``);
         ``wear_note``: the phase detector's notes, one line;
         ``h_w_um``, ``h_d_um`` (µm, last frame), ``ejected`` (grains, last frame);
@@ -64,7 +67,12 @@ def point_summary(path):
             out["h_d_um"] = float(res.f["wear/h_d"][n - 1])
             out["ejected"] = float(res.f["wear/ejected"][n - 1])
             out["wear_note"] = "; ".join(ph["notes"])
-            if ph["rate"] is not None:
+            if out["ejected"] == 0:  # no matter lost: h_w moved by deformation alone
+                out["wear_status"] = "no wear"
+                rate = "" if ph["rate"] is None else f", phase detector's slope {ph['rate']:.3g} um/us"
+                out["wear_note"] = (f"no grain ejected (h_w {out['h_w_um']:.3g} um at the end by deformation "
+                                    f"alone{rate})")
+            elif ph["rate"] is not None:
                 out["wear_status"] = "steady"
                 out["steady_rate_um_per_us"] = float(ph["rate"])
                 out["steady_start_us"], out["steady_end_us"] = (float(v) for v in ph["steady"])

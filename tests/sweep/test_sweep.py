@@ -159,7 +159,31 @@ def test_no_wear_point_is_reported_as_such(tmp_path):
     row = run_points([("quiet", quiet)], tmp_path, workers=0, progress=False)[0]
     assert row["status"] == "done" and row["wear_status"] == "no wear"
     assert row["steady_rate_um_per_us"] != row["steady_rate_um_per_us"]  # NaN
-    assert "no wear" in row["wear_note"]
+    assert row["wear_note"].startswith("no grain ejected")
+
+
+def test_point_summary_steady_rate_of_the_phase_detector(tmp_path):
+    """On a result file whose h_w is rewritten to run-in, steady ramp and plateau (grains
+    ejected), point_summary gives the detector's steady rate and span."""
+    import h5py
+    import numpy as np
+
+    from hybrid.phases import detect_phases
+    from hybrid.sweep import point_summary
+
+    row = run_points([("w", tiny_case())], tmp_path, workers=0, progress=False)[0]
+    with h5py.File(row["result"], "a") as f:
+        t = f["time"][:]
+        h = np.interp(t, [0.0, 0.001, 0.003, 0.004], [0.0, 0.0005, 0.0205, 0.021])
+        f["wear/h_w"][:] = h
+        f["wear/h_d"][:] = h + 0.01
+        f["wear/ejected"][:] = np.where(t > 0.001, 3.0, 0.0)
+    s = point_summary(row["result"])
+    ph = detect_phases(t, h)
+    assert s["wear_status"] == "steady" and s["ejected"] == 3.0
+    assert s["steady_rate_um_per_us"] == ph["rate"] and s["steady_rate_um_per_us"] == pytest.approx(10.0, rel=0.05)
+    assert (s["steady_start_us"], s["steady_end_us"]) == ph["steady"]
+    assert s["h_w_um"] == pytest.approx(0.021) and s["h_d_um"] == pytest.approx(0.031)
 
 
 def rigid_pair():
@@ -213,6 +237,12 @@ def test_cli_sweep_and_exit_status(tmp_path, capsys):
     assert "2 run, 0 skipped (complete), 0 failed" in out
     code, out, err = _cli(capsys, tmp_path, "sweep", "ok.toml", "--dry-run", "-o", "out")
     assert code == 0 and out.count("[complete]") == 2, out
+    os.remove(tmp_path / "out" / "mu-0.4__dt_safety-0.3.h5")
+    code, out, err = _cli(capsys, tmp_path, "sweep", "ok.toml", "--summarize", "-o", "out")
+    assert code == 0 and "1 complete, 0 incomplete, 1 missing (nothing run)" in out, out + err
+    with open(tmp_path / "out" / "summary.csv", newline="") as fh:
+        assert [r["status"] for r in csv.DictReader(fh)] == ["skipped", "missing"]
+    assert not (tmp_path / "out" / "mu-0.4__dt_safety-0.3.h5").exists()
     code, out, err = _cli(capsys, tmp_path, "fit", "out/summary.csv")  # no /wear: nothing to fit, said so
     assert code == 1 and "no fit: 0 point(s) with a steady wear rate" in out, out + err
     assert out.count("left out: ") == 2 and "no wear probe" in out
