@@ -128,6 +128,7 @@ def _run_point(name, tables, base_dir, path):
             row["status"] = "skipped"
             return row
         from ..case import load_case
+        from ..errors import CaseError
         from ..io.checkpoint import checkpoint_path
         from ..runner import run
 
@@ -136,8 +137,12 @@ def _run_point(name, tables, base_dir, path):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             if resume:
-                run(case, out=path, resume=True, progress=False)
-            else:
+                try:
+                    run(case, out=path, resume=True, progress=False)
+                except CaseError as e:  # a checkpoint this code cannot take: start again
+                    row["warnings"] = f"checkpoint not resumed ({_one_line(e)}): run from the start"
+                    resume = False
+            if not resume:
                 run(case, out=path, overwrite=True, progress=False)
         row["status"] = "done"
         row["resumed"] = bool(resume)
@@ -155,7 +160,7 @@ def _run_point(name, tables, base_dir, path):
             row["cpu_time_s"] = time.process_time() - c0
         ours = sorted({" ".join(str(w.message).split()) for w in caught
                        if w.category.__module__.startswith("hybrid")})
-        row["warnings"] = "; ".join(ours)
+        row["warnings"] = "; ".join(([row["warnings"]] if row["warnings"] else []) + ours)
     return row
 
 

@@ -139,6 +139,26 @@ def test_incomplete_point_is_rerun(tmp_path):
     assert rows[0]["status"] == "done" and rows[0]["completed"] and rows[0]["resumed"] is False
 
 
+def test_incomplete_point_with_checkpoint_is_resumed(tmp_path):
+    """A point whose file lost its /stats (killed) and has a checkpoint goes on from it."""
+    import h5py
+
+    case = tiny_case()
+    case["run"]["checkpoint_interval"] = 0.002
+    first = run_points([("c", case)], tmp_path, workers=0, progress=False)[0]
+    with h5py.File(first["result"], "a") as f:
+        del f["stats"]  # as a kill leaves it (here after the last checkpoint)
+    again = run_points([("c", case)], tmp_path, workers=0, progress=False)[0]
+    assert again["status"] == "done" and again["resumed"] is True and again["completed"], again
+    assert again["steps"] == first["steps"] and again["warnings"] == ""
+    with h5py.File(first["result"], "a") as f:
+        del f["stats"]
+        f["time"].resize(11, axis=0)  # fewer frames than the checkpoint: it cannot be taken
+    third = run_points([("c", case)], tmp_path, workers=0, progress=False)[0]
+    assert third["status"] == "done" and third["resumed"] is False and third["steps"] == first["steps"]
+    assert third["warnings"].startswith("checkpoint not resumed (")
+
+
 def test_failing_point_is_reported_and_the_others_complete(tmp_path):
     blows = tiny_case()
     blows["run"]["max_energy_error"] = 1e-9  # the guard stops it at its second frame
