@@ -20,10 +20,11 @@ HELP = "error of h_w(t), h_d(t) of the wear demo against run time (node spacing,
 
 #: the full study: the cut (µs), the window of the error (µs), the discretisation points
 #: (node spacing µm, dt_safety), the reference among them (the finest), the seeds of the
-#: sample scatter (the demo's first) and the point they are run at (the demo's own)
-FULL = {"duration": 1.1, "window": (0.65, 1.1),
+#: sample scatter (the demo's first) and the point they are run at (the coarsest: the
+#: budget, docs/studies/coupled-error.md)
+FULL = {"duration": 1.0, "window": (0.65, 1.0),
         "grid": ((0.5, 0.6), (0.35, 0.6), (0.25, 0.6), (0.25, 0.4)), "reference": (0.25, 0.4),
-        "seeds": (3, 4, 5), "seed_point": (0.25, 0.6)}
+        "seeds": (3, 4, 5), "seed_point": (0.5, 0.6)}
 #: --quick: the compaction only (a check of the pipeline, not of the physics: the levels
 #: stay near 0 before sliding), at coarse spacings
 QUICK = {"duration": 0.3, "window": (0.0, 0.3),
@@ -33,7 +34,7 @@ QUICK = {"duration": 0.3, "window": (0.0, 0.3),
 #: the columns of coupled_error.csv
 COLUMNS = ("name", "kind", "node_spacing", "dt_safety", "seed", "status", "rms_h_w", "max_h_w",
            "rms_h_d", "max_h_d", "final_h_w", "final_h_d", "ejected", "wall_time_s",
-           "cpu_time_s", "steps", "dt_mean", "error")
+           "cpu_time_s", "steps", "dt_mean", "balance_error", "error")
 
 
 def add_arguments(parser):
@@ -145,7 +146,9 @@ def analyse(runs, pts, cfg, folder, tables):
         row.update(name=n, kind=kind, node_spacing=h, dt_safety=s, seed=seed, status=r["status"],
                    error=r.get("error") or "", wall_time_s=r.get("wall_time_s", float("nan")),
                    cpu_time_s=r.get("cpu_time_s", float("nan")), steps=r.get("steps", float("nan")),
-                   dt_mean=r.get("dt_mean", float("nan")), ejected=r.get("ejected", float("nan")))
+                   dt_mean=r.get("dt_mean_us", float("nan")),
+                   balance_error=r.get("balance_error", float("nan")),
+                   ejected=r.get("ejected", float("nan")))
         if n in lv:
             t, hw, hd = lv[n]
             row.update(final_h_w=float(hw[-1]), final_h_d=float(hd[-1]))

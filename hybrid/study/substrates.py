@@ -20,7 +20,7 @@ HELP = "compare base models (rigid, FEM P1/P2/Q1, meshfree, thick matrix) under 
 #: the columns of substrates.csv
 COLUMNS = ("model", "label", "status", "stress_error", "lateral_error", "depth_error",
            "mean_D", "mean_D_base", "broken_fraction", "damage_error", "damage_node_error",
-           "ejected", "wall_time_s", "cpu_time_s", "steps", "dt_mean", "frames", "error")
+           "ejected", "wall_time_s", "cpu_time_s", "steps", "dt_mean", "balance_error", "frames", "error")
 
 
 def add_arguments(parser):
@@ -116,7 +116,8 @@ def analyse(runs, cases, folder):
         row.update(model=m, label=MODEL_LABELS[m], status=r["status"], error=r.get("error") or "",
                    wall_time_s=r.get("wall_time_s", float("nan")),
                    cpu_time_s=r.get("cpu_time_s", float("nan")),
-                   steps=r.get("steps", float("nan")), dt_mean=r.get("dt_mean", float("nan")))
+                   steps=r.get("steps", float("nan")), dt_mean=r.get("dt_mean_us", float("nan")),
+                   balance_error=r.get("balance_error", float("nan")))
         if m in prof:
             d = dmg[m]
             row.update(mean_D=d["mean_D"], mean_D_base=d["mean_D_base"],
