@@ -204,7 +204,7 @@ def plot_fits(fits, path):
         if out:
             ax.plot([p[1] for p in out], [0.02] * len(out), "v", mfc="none", mec="tab:gray", ms=9,
                     transform=ax.get_xaxis_transform(), clip_on=False,
-                    label=f"left out ({len(out)}): no steady rate")
+                    label=f"left out ({len(out)}): no steady rate (no wear, failed, unfinished)")
         ax.set_xlabel(f"{x} ({'MPa' if x == 'p_lim' else '1/MPa' if x == 'dD_f' else 'case units'})")
         ax.set_ylabel("steady wear rate dh_w/dt (µm/µs)")
         title = os.path.basename(os.path.dirname(os.path.abspath(f["summary"]))) or f["summary"]
