@@ -134,7 +134,8 @@ def test_case_full_normalised():
     assert grain["shape"] == {"kind": "disc", "center": [100.0, 10.0], "radius": 2.5,
                               "sides": 64}
     assert grain["options"] == {"support_nodes": 9, "gauss_points": 1, "coarsening": 2.0,
-                                "integration_correction": True, "table_dtype": "float64"}
+                                "integration_correction": True, "table_dtype": "float64",
+                                "min_node_mass": 0.0}
     assert base["element"] == "Q1" and base["shape"]["bounds"] == [0.0, -10.0, 200.0, 0.0]
     assert anvil["fixed"] is True and anvil["shape"]["sides"] == 12
     kinds = [(ld["index"], ld["body"], ld["edge"], ld["kind"]) for ld in case.loads]
@@ -562,6 +563,7 @@ def test_case_case_passes_through():
     (1, {"coarsening": 0.5}, "coarsening"),
     (1, {"integration_correction": "yes"}, "integration_correction"),
     (1, {"table_dtype": "float16"}, "table_dtype"),
+    (1, {"min_node_mass": 0.95}, "min_node_mass"),
     (2, {"grade_edge": "middle"}, "grade_edge"),
     (2, {"grade_ratio": 3.0}, "grade_ratio"),
     (2, {"grade_ratio": [1.2]}, "grade_ratio"),

@@ -21,6 +21,7 @@ MESHFREE_DEFAULTS = {
     "coarsening": 1.0,  # largest interior spacing / node_spacing (1: uniform)
     "integration_correction": True,  # variationally consistent gradient correction
     "table_dtype": "float64",  # storage of grad phi at Gauss points: "float64" | "float32"
+    "min_node_mass": 0.0,  # lightest node mass / the grain's median node mass (0: lumped as is)
 }
 
 #: options of an FEM body and their defaults (``grade_ratio``: 1.2 with a ``grade_edge``, else 1)
@@ -40,6 +41,7 @@ def _meshfree(w, t):
         "integration_correction": get_bool(w, t, "integration_correction",
                                            d["integration_correction"]),
         "table_dtype": get_choice(w, t, "table_dtype", ("float64", "float32"), d["table_dtype"]),
+        "min_node_mass": get_real(w, t, "min_node_mass", d["min_node_mass"], ge=0.0, le=0.9),
     }
 
 

@@ -141,6 +141,19 @@ class MeshfreeComponent(Component):
         self._concatenate(parts, use32)
         self.body_velocity = np.array(vel).reshape(-1, 2)
         self.node_mass = np.repeat(self.body_rho, np.diff(self.body_node)) * self.node_area
+        floor = np.array([b["options"]["min_node_mass"] for _, b in bodies], dtype=np.float64)
+        #: (n_bodies, 2): relative change of each grain's polar moment of inertia about its
+        #: centre of mass, and the fraction of its mass moved, by ``min_node_mass``
+        self.mass_redistribution = np.zeros((nb, 2))
+        if floor.any():
+            from hybrid.meshfree.mass import FloorError, raise_light_nodes
+
+            try:
+                self.mass_redistribution[:] = raise_light_nodes(self.node_mass, self.node_X, self.body_node, floor)
+            except FloorError as exc:
+                k = exc.grain
+                raise CaseError(str(exc), table=f"bodies[{int(self.body_index[k])}]", key="options.min_node_mass",
+                                value=float(floor[k])) from None
         self.node_inv_mass = 1.0 / self.node_mass
         self.node_damping = np.repeat(self.body_damp, np.diff(self.body_node))
         sq = np.bincount(self.b_owner, self.b_phi**2 / self.node_mass[self.b_nbr], self._n_bnd)
