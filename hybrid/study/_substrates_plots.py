@@ -21,7 +21,7 @@ def _colors(names):
     return {n: cmap(i % 10) for i, n in enumerate(names)}
 
 
-def plot_work_precision(rows, path):
+def plot_work_precision(rows, path, checks=()):
     """Stress and damage error against wall time (filled) and CPU time (open), log-log.
 
     Parameters
@@ -31,6 +31,9 @@ def plot_work_precision(rows, path):
         ``wall_time_s``, ``cpu_time_s``).
     path : str
         PNG to write.
+    checks : sequence of dict
+        ``what``, ``stress_error``, ``damage_node_error`` of the checks (drawn as
+        horizontal lines: the error levels the comparison cannot resolve).
     """
     import math
 
@@ -52,6 +55,11 @@ def plot_work_precision(rows, path):
                 ax.loglog([c], [e], "o", mfc="none", color=col[r["model"]], ms=8)
                 ax.plot([c, w], [e, e], "-", color=col[r["model"]], lw=0.8, alpha=0.6)
             ax.annotate(r["label"], (w, e), textcoords="offset points", xytext=(6, 4), fontsize=8)
+        for c, ls in zip(checks, (":", "-.", "--")):
+            if c[key] > 0 and math.isfinite(c[key]):
+                ax.axhline(c[key], color="0.4", ls=ls, lw=1.0, label=f"{c['what']}: {c[key]:.3g}")
+        if checks:
+            ax.legend(fontsize=7, loc="lower right")
         if ref is not None and ref["wall_time_s"] > 0:
             ax.axvline(ref["wall_time_s"], color="k", ls="--", lw=0.8)
             ax.text(ref["wall_time_s"], 0.02, " reference\n (P2, h/2)", transform=ax.get_xaxis_transform(),

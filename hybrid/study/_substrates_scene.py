@@ -18,14 +18,18 @@ __all__ = ["MODELS", "CHECKS", "MODEL_LABELS", "REFERENCE", "voronoi_slab", "plo
 
 #: the base models, in the order of the tables and figures
 MODELS = ("rigid", "fem-P1", "fem-P2", "fem-Q1", "meshfree", "thick-matrix", "fem-P2-fine",
-          "fem-Q1-fine", "fem-P2-h4")
-#: the models that check the reference's convergence (not base models of their own)
-CHECKS = ("fem-Q1-fine", "fem-P2-h4")
+          "fem-Q1-fine", "fem-P2-h4", "fem-P1-s0.5")
+#: the checks, not base models of their own: (check, the run it is compared with, what it
+#: measures): the reference's discretisation error, and the noise floor of the chaotic
+#: dynamics (a smaller step, which changes nothing physical)
+CHECKS = (("fem-P2-h4", "fem-P2-fine", "refinement of the reference (P2 h/4 vs h/2)"),
+          ("fem-Q1-fine", "fem-P2-fine", "another element at h/2 (Q1 vs P2)"),
+          ("fem-P1-s0.5", "fem-P1", "noise floor (P1, dt_safety 0.5 vs 0.6)"))
 MODEL_LABELS = {
     "rigid": "rigid base", "fem-P1": "FEM P1", "fem-P2": "FEM P2", "fem-Q1": "FEM Q1",
     "meshfree": "meshfree continuum", "thick-matrix": "no base, thick matrix",
     "fem-P2-fine": "FEM P2, h/2 (reference)", "fem-Q1-fine": "FEM Q1, h/2 (check)",
-    "fem-P2-h4": "FEM P2, h/4 (check)",
+    "fem-P2-h4": "FEM P2, h/4 (check)", "fem-P1-s0.5": "FEM P1, dt_safety 0.5 (check)",
 }
 #: the finest model: the reference every other one is compared with
 REFERENCE = "fem-P2-fine"
@@ -265,7 +269,8 @@ def plough_case(model, passes=3):
         ``"fem-P2"``, ``"fem-Q1"`` (the FEM base of the case file, top edge fixed, element
         swapped), ``"fem-P2-fine"`` (P2 at half the node spacing: the reference), the
         checks of the reference ``"fem-Q1-fine"`` (Q1 at half the spacing) and
-        ``"fem-P2-h4"`` (P2 at a quarter of it), ``"meshfree"`` (one
+        ``"fem-P2-h4"`` (P2 at a quarter of it), ``"fem-P1-s0.5"`` (P1 at dt_safety 0.5
+        instead of 0.6: the noise floor of the chaotic dynamics), ``"meshfree"`` (one
         meshfree body spanning the period, top edge fixed), ``"thick-matrix"`` (no base:
         a second layer of bonded Voronoi grains fills the base's place, bonded to a fixed
         rigid lid at the base's fixed edge).
@@ -290,6 +295,8 @@ def plough_case(model, passes=3):
     base = t["bodies"][k]
     if model.startswith("fem-"):
         base["element"] = model.split("-")[1]
+        if model.endswith("-s0.5"):
+            t["run"]["dt_safety"] = 0.5
         if model.endswith("-fine"):
             base["node_spacing"] = 0.5 * base["node_spacing"]
         elif model.endswith("-h4"):

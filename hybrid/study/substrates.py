@@ -6,13 +6,14 @@ modelled as rigid, FEM P1, P2, Q1, a meshfree continuum, or no base but a thicke
 degradable matrix (:mod:`hybrid.study._substrates_scene`), plus the reference, FEM P2 at
 half the spacing.  Each model is compared with the reference on the stress under the grain
 and the damage after the passes (:mod:`hybrid.study._substrates_analysis`), against its
-wall and CPU time: ``FOLDER/substrates.csv``, ``work_precision.png``,
+wall and CPU time: ``FOLDER/substrates.csv``, ``checks.csv`` (the reference's
+discretisation error and the noise floor of the chaotic dynamics), ``work_precision.png``,
 ``stress_profiles.png``, ``damage.png``.  docs/studies/substrates.md explains the choices.
 """
 
 import os
 
-__all__ = ["NAME", "HELP", "add_arguments", "main", "run_study", "analyse", "COLUMNS"]
+__all__ = ["NAME", "HELP", "add_arguments", "main", "run_study", "analyse", "COLUMNS", "CHECK_COLUMNS"]
 
 NAME = "substrates"
 HELP = "compare base models (rigid, FEM P1/P2/Q1, meshfree, thick matrix) under a ploughing grain"
@@ -21,6 +22,8 @@ HELP = "compare base models (rigid, FEM P1/P2/Q1, meshfree, thick matrix) under 
 COLUMNS = ("model", "label", "status", "stress_error", "lateral_error", "depth_error",
            "mean_D", "mean_D_base", "broken_fraction", "damage_error", "damage_node_error",
            "ejected", "wall_time_s", "cpu_time_s", "steps", "dt_mean", "balance_error", "frames", "error")
+#: the columns of checks.csv: a check run against the run it is compared with
+CHECK_COLUMNS = ("check", "against", "what", "stress_error", "damage_node_error", "damage_error")
 
 
 def add_arguments(parser):
@@ -79,8 +82,7 @@ def run_study(folder, passes=3, workers=None, scheduler=None, progress=True, mod
     chosen = [m for m in MODELS if models is None or m in models or m == REFERENCE]
     points = [(m, plough_case(m, passes)) for m in chosen]
     runs = run_points(points, folder, workers=workers, scheduler=scheduler, progress=progress)
-    rows = analyse(runs, dict(points), folder)
-    return rows
+    return analyse(runs, dict(points), folder)
 
 
 def analyse(runs, cases, folder):
@@ -101,7 +103,7 @@ def analyse(runs, cases, folder):
     import csv
 
     from ._substrates_analysis import bonded_nodes, damage_summary, profile_error, stress_profiles
-    from ._substrates_scene import MODEL_LABELS, REFERENCE
+    from ._substrates_scene import CHECKS, MODEL_LABELS, REFERENCE
 
     prof, dmg = {}, {}
     for r in runs:
@@ -128,15 +130,28 @@ def analyse(runs, cases, folder):
                 row["damage_error"] = abs(d["mean_D"] - dmg[REFERENCE]["mean_D"])
                 row["damage_node_error"] = _node_damage_error(d, dmg[REFERENCE])
         rows.append(row)
+    checks = []
+    for m, against, what in CHECKS:
+        if m in prof and against in prof:
+            e = profile_error(prof[m], prof[against])
+            checks.append({"check": m, "against": against, "what": what,
+                           "stress_error": e["stress_error"],
+                           "damage_node_error": _node_damage_error(dmg[m], dmg[against]),
+                           "damage_error": abs(dmg[m]["mean_D"] - dmg[against]["mean_D"])})
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "substrates.csv"), "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
         for row in rows:
             w.writerow({k: _fmt(row[k]) for k in COLUMNS})
+    with open(os.path.join(folder, "checks.csv"), "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=CHECK_COLUMNS)
+        w.writeheader()
+        for c in checks:
+            w.writerow({k: _fmt(c[k]) for k in CHECK_COLUMNS})
     from ._substrates_plots import plot_damage, plot_profiles, plot_work_precision
 
-    plot_work_precision(rows, os.path.join(folder, "work_precision.png"))
+    plot_work_precision(rows, os.path.join(folder, "work_precision.png"), checks)
     plot_profiles(prof, os.path.join(folder, "stress_profiles.png"))
     plot_damage(dmg, os.path.join(folder, "damage.png"))
     return rows

@@ -35,10 +35,12 @@ def test_plough_case_every_base_model_loads():
             assert not any(ld["body"] == "base" for ld in c.loads)
     spacing = {m: next(b for b in c.bodies if b["name"] == "base")["node_spacing"] for m, c in cases.items()}
     assert spacing["fem-P2-fine"] == spacing["fem-Q1-fine"] == 0.1 and spacing["fem-P2-h4"] == 0.05
-    assert spacing["fem-P1"] == spacing["meshfree"] == 0.2
+    assert spacing["fem-P1"] == spacing["meshfree"] == spacing["fem-P1-s0.5"] == 0.2
+    assert {m for m, c in cases.items() if c.run["dt_safety"] != 0.6} == {"fem-P1-s0.5"}
     thick = cases["thick-matrix"]
     deep = [b for b in thick.bodies if b["group"] == "deep"]
-    assert deep and sum(abs(polygon_area(np.array(b["shape"]["vertices"]))) for b in deep) == pytest.approx(L * (y2 - y1))
+    area = sum(abs(polygon_area(np.array(b["shape"]["vertices"]))) for b in deep)
+    assert deep and area == pytest.approx(L * (y2 - y1))
     pairs = {tuple(sorted(c["between"])) for c in thick.contacts if c["law"] == "czm-fatigue"}
     assert {("deep", "grains"), ("deep", "deep"), ("base", "deep")} <= pairs
     lid = next(b for b in thick.bodies if b["name"] == "base")
@@ -96,7 +98,8 @@ def test_profile_error_is_relative_l2_over_shared_bins():
 
 
 def test_binned_mean_per_bin():
-    m = an._binned(np.array([0.1, 0.2, 1.5, 5.0]), np.array([1.0, 3.0, 7.0, 9.0]), np.array([0.0, 1.0, 2.0, 3.0]))
+    m = an._binned(np.array([0.1, 0.2, 1.5, 5.0]), np.array([1.0, 3.0, 7.0, 9.0]),
+                   np.array([0.0, 1.0, 2.0, 3.0]))
     np.testing.assert_array_equal(m[:2], [2.0, 7.0])
     assert math.isnan(m[2])
 
