@@ -153,6 +153,12 @@ class Component(ABC):
         to DOF displacements ``u`` (shaped like the DOF arrays).  Default: no internal
         springs (rigid bodies)."""
 
+    def point_jacobian(self):
+        """Sparse ``(2 n_boundary, n_dof)`` map of DOF velocities (flattened DOF arrays) to
+        boundary-point velocities (x, y interleaved), when it is constant (deformable
+        bodies); None where it turns with the body (rigid)."""
+        return None
+
     # --- output ---------------------------------------------------------------------
     @abstractmethod
     def energies(self, st):

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-__all__ = ["initialise", "step", "critical_dt", "energies", "Profile", "LIMIT_TERMS", "limit_text"]
+__all__ = ["initialise", "step", "critical_dt", "energies", "Profile", "LIMIT_TERMS", "limit_text", "mass_scaler"]
 
 
 class Profile:
@@ -56,8 +56,8 @@ def _estimate(model, state):
     (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`."""
     iface = model.interface
     rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
-    if model.dt_estimate == "lanczos":
-        return _estimate_lanczos(model, state, rec)
+    if model.bond_mass_scaling > 0.0 or model.dt_estimate == "lanczos":
+        return _estimate_assembled(model, state, rec)
     w2 = 0.0
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
@@ -116,8 +116,41 @@ def _bonded_spectrum(model, state):
     return ts["lanczos"], ts["lanczos_coupled"].astype(bool)
 
 
-def _estimate_lanczos(model, state, rec):
-    """``dt_estimate = "lanczos"`` (docs/physics.md section 10).
+def _bonded_part(model, state):
+    """(omega^2 of bulk + intact bonds, the components it acts on, [term, component, body]):
+    with ``bond_mass_scaling`` the cap ``max omega^2_bulk + 1 / alpha`` of the scaled mass
+    (`hybrid.mass_scaling`), else the assembled eigenvalue (`_bonded_spectrum`)."""
+    sms = mass_scaler(model, state)
+    if sms is not None:
+        return sms.omega2_cap(), sms.coupled, (2 if sms.n_bonds else 1, -1, -1)
+    spec, coupled = _bonded_spectrum(model, state)
+    return float(spec[0]), coupled, (2 if spec[1] > 0 else 1, int(spec[2]), int(spec[3]))
+
+
+def mass_scaler(model, state):
+    """The `hybrid.mass_scaling.BondMassScaling` of the state's intact bonds (built on first
+    use and again after bonds broke, kept in ``state.scratch``), or None when it is off."""
+    if not model.bond_mass_scaling > 0.0:
+        return None
+    from .laws.czm import HIST_BROKEN
+    from .mass_scaling import BondMassScaling
+
+    si = state.iface
+    intact = int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
+    sms = state.scratch.get("mass_scaling")
+    if sms is None or sms.n_bonds != intact:
+        try:
+            sms = state.scratch["mass_scaling"] = BondMassScaling(model, state)
+        except ValueError as exc:
+            from .errors import CaseError
+
+            raise CaseError(str(exc), file=model.case.path, table="run", key="bond_mass_scaling",
+                            value=model.bond_mass_scaling) from None
+    return sms
+
+
+def _estimate_assembled(model, state, rec):
+    """``dt_estimate = "lanczos"`` or ``bond_mass_scaling`` (docs/physics.md section 2).
 
     The Mohr-Coulomb springs of the candidate contacts not held by an intact bond are
     bounded by each component's `omega2_contact` on those records, b_c: the pair shares
@@ -126,14 +159,14 @@ def _estimate_lanczos(model, state, rec):
     eigenvalue L adds to them (Weyl); the other components see only their own b_c:
     omega^2 <= max(L + max_coupled b_c, max_others b_c).
     """
-    spec, coupled = _bonded_spectrum(model, state)
+    w2_bonded, coupled, where = _bonded_part(model, state)
     lim = np.full(5, -1, np.int64)
     mc = _select(rec, ~state.iface["grp_skip"]) if rec["count"] else rec
     best = (-1.0, -1, 0.0)  # (total, component, its Mohr-Coulomb part)
     rate = 0.0
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
         b = c.omega2_contact(cs, mc)
-        total = b + (float(spec[0]) if coupled[ci] else 0.0)
+        total = b + (w2_bonded if coupled[ci] else 0.0)
         if total > best[0]:
             best = (total, ci, b)
         rate = max(rate, c.damping_rate())
@@ -142,8 +175,9 @@ def _estimate_lanczos(model, state, rec):
         lim[0] = 4 if rate > 0.0 else 0
         return (2.0 / rate if rate > 0.0 else np.inf), lim
     if b < w2 - b:
-        lim[0] = 2 if spec[1] > 0 else 1
-        lim[1], lim[2] = int(spec[2]), int(spec[3])
+        lim[0] = where[0]
+        lim[1] = where[1] if where[1] >= 0 else ci
+        lim[2] = where[2]
     else:
         lim[1] = ci
         lim[2:] = _stiffest_record(model, ci, mc)
@@ -275,14 +309,22 @@ def step(model, state, dt=None, profile=None):
     h = state.dt if dt is None else dt
     comps = model.components
     prof = profile
+    sms = mass_scaler(model, state)
+    v0 = sms.velocities() if sms is not None else None
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t + 0.5 * h)
+    if sms is not None:
+        _timed(prof, "mass scaling", sms.correct, v0)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: drift", c.drift, cs, h, state.t)
     state.t += h
     rebuilt = _forces(model, state, h, prof)
+    if sms is not None:
+        v0 = sms.velocities()
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t)
+    if sms is not None:
+        _timed(prof, "mass scaling", sms.correct, v0)
     state.step += 1
     if prof is not None:
         prof.n += 1
@@ -302,6 +344,9 @@ def energies(model, state):
     the largest energy involved.
     """
     kin = ela = ext = diss = 0.0
+    sms = mass_scaler(model, state)
+    if sms is not None:
+        kin += sms.added_kinetic()
     for c, cs in zip(model.components, state.comp):
         k, e = c.energies(cs)
         kin += k

@@ -25,6 +25,7 @@ class Model:
     dt_fixed : float, µs (fixed mode)
     dt_safety : float
     dt_estimate : "bounds" or "lanczos" (``[run] dt_estimate``, `hybrid.integrate`)
+    bond_mass_scaling : float, ``[run] bond_mass_scaling`` (0: off; `hybrid.mass_scaling`)
     """
 
     case: object
@@ -41,6 +42,7 @@ class Model:
     dt_fixed: float = 0.0
     dt_safety: float = 0.5
     dt_estimate: str = "bounds"
+    bond_mass_scaling: float = 0.0
 
     def component(self, kind):
         """The component of one model kind, or None when the scene has none."""

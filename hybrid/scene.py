@@ -129,7 +129,8 @@ def build_scene(case, extra_components=()):
                   omega2_bulk=tuple(c.omega2_bulk() for c in components), threads=threads,
                   dt_mode="auto" if dt == "auto" else "fixed",
                   dt_fixed=0.0 if dt == "auto" else float(dt),
-                  dt_safety=float(case.run["dt_safety"]), dt_estimate=case.run["dt_estimate"])
+                  dt_safety=float(case.run["dt_safety"]), dt_estimate=case.run["dt_estimate"],
+                  bond_mass_scaling=float(case.run["bond_mass_scaling"]))
     state = State()
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)

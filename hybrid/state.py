@@ -22,6 +22,8 @@ class State:
     ledger : dict of float, accumulated energies (µJ/m) not held by the components
     wear : dict of arrays, the wear probe's memory (ejected grains, where they broke free)
     timestep : dict of arrays, what bounds the step (``hybrid.integrate._note_limit``)
+    scratch : dict, objects derived from the arrays and rebuilt from them when missing (the
+        factorised mass matrix of ``bond_mass_scaling``); not saved in checkpoints
     """
 
     t: float = 0.0
@@ -34,6 +36,7 @@ class State:
     ledger: dict = field(default_factory=dict)
     wear: dict = field(default_factory=dict)
     timestep: dict = field(default_factory=dict)
+    scratch: dict = field(default_factory=dict)
 
     def arrays(self):
         """Flat mapping ``name -> array`` of every array in the state (for checkpoints)."""

@@ -95,7 +95,8 @@ class Case:
 
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
-                      "gravity", "checkpoint_interval", "max_energy_error", "threads", "dt_estimate"),
+                      "gravity", "checkpoint_interval", "max_energy_error", "threads", "dt_estimate",
+                      "bond_mass_scaling"),
                required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
@@ -106,6 +107,7 @@ def _run(w, t):
         "dt": dt,
         "dt_safety": get_real(w, t, "dt_safety", 0.5, gt=0, le=1),
         "dt_estimate": get_choice(w, t, "dt_estimate", DT_ESTIMATES, "bounds"),
+        "bond_mass_scaling": get_real(w, t, "bond_mass_scaling", 0.0, ge=0.0),
         "output_interval": get_real(w, t, "output_interval", duration / 100, gt=0),
         "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
         "periodic_x": get_real(w, t, "periodic_x", None, gt=0),

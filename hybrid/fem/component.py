@@ -298,6 +298,15 @@ class FemComponent(Component):
         """(n_nodes, 2): the lumped inverse masses, 0 on the DOFs its loads impose."""
         return self.inv_mass_free
 
+    def point_jacobian(self):
+        """The boundary nodes' DOFs as a sparse (2 n_boundary, 2 n_nodes) selection."""
+        import scipy.sparse as sp
+
+        nb = len(self.boundary_node)
+        rows = np.arange(2 * nb)
+        cols = np.column_stack([2 * self.boundary_node, 2 * self.boundary_node + 1]).ravel()
+        return sp.csr_matrix((np.ones(2 * nb), (rows, cols)), shape=(2 * nb, 2 * self.n_nodes))
+
     def stiffness_action(self, u, f):
         """``f -= K u`` with the initial tangent ``K`` (the one `omega2_bulk` reads)."""
         f.reshape(-1)[:] -= self.K @ np.ravel(u)

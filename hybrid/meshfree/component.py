@@ -363,6 +363,16 @@ class MeshfreeComponent(Component):
         """(n_nodes, 2): the lumped inverse masses, 0 on imposed DOFs (loads, frozen grains)."""
         return np.where(st["imposed"], 0.0, self.node_inv_mass[:, None])
 
+    def point_jacobian(self):
+        """``v_b = sum_j phi_j(X_b) v_j`` as a sparse (2 n_boundary, 2 n_nodes) matrix."""
+        import scipy.sparse as sp
+
+        rows = np.concatenate([2 * self.b_owner, 2 * self.b_owner + 1])
+        cols = np.concatenate([2 * self.b_nbr, 2 * self.b_nbr + 1])
+        phi = np.asarray(self.b_phi, np.float64)
+        return sp.csr_matrix((np.concatenate([phi, phi]), (rows, cols)),
+                             shape=(2 * self._n_bnd, 2 * self.n_nodes))
+
     def stiffness_action(self, u, f):
         """``f -= K u``: the small-strain internal force of ``u`` (the stepping kernel)."""
         self.internal_forces(np.ascontiguousarray(u), f, linear=True)

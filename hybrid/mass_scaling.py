@@ -1,0 +1,143 @@
+"""Selective mass scaling of the bonds: ``M' = M + alpha K_bond`` (``[run] bond_mass_scaling``).
+
+The intact bonds are isotropic springs ``k_b = max(k_n, k_t) l`` between a point and its
+segment point at xi0 (as in `hybrid.spectrum`): ``K_bond = B^T diag(k) B`` with ``B = G J``,
+G the (2 n_bonds, 2 n_points) difference of each bond's point and segment point and J the
+(2 n_points, n_dof) map of DOF velocities to boundary-point velocities (each deformable
+component's `point_jacobian`, constant).  With ``M' = M + alpha K_bond``:
+
+* a rigid translation of the whole bonded assembly has B v = 0: it keeps its mass exactly,
+  and so does any motion that does not open a bond;
+* every bond's spring is read against at least ``alpha k_b``: ``v^T K_bond v <= v^T M' v /
+  alpha``, so the bonds add at most ``1 / alpha`` to omega^2 (``alpha = 1 / (c max
+  omega^2_bulk)``, c the setting);
+* the kick solves ``M' dv = h f`` exactly by Woodbury: ``dv = dv0 - M^-1 B^T S^-1 B dv0``
+  with ``dv0 = h M^-1 f`` the lumped kick every component already makes and
+  ``S = diag(1 / (alpha k)) + B M^-1 B^T`` (2 n_bonds square, sparse: bonds that share
+  nodes), factorised once (SuperLU) and again when bonds break;
+* the kinetic energy is ``v^T M' v / 2``: the ledger adds ``alpha sum_b k_b |B_b v|^2 / 2``.
+
+Imposed DOFs keep their imposed velocities (their columns of B are dropped).  Bonds on rigid
+bodies (whose J turns with them) are refused.
+"""
+
+import numpy as np
+
+__all__ = ["BondMassScaling"]
+
+
+class BondMassScaling:
+    """The factorised ``S`` of `hybrid.mass_scaling` for the intact bonds of a state.
+
+    Parameters
+    ----------
+    model : hybrid.model.Model (``bond_mass_scaling`` > 0)
+    state : hybrid.state.State
+    """
+
+    def __init__(self, model, state):
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+
+        from hybrid.laws.czm import HIST_BROKEN
+
+        iface = model.interface
+        si = state.iface
+        self.parts = []  # (component, its state, DOF shape, offset, size)
+        jac_blocks = []
+        off = 0
+        for c, cs in zip(model.components, state.comp):
+            if c.dof_keys is None:
+                continue
+            shape = cs[c.dof_keys[0]].shape
+            size = int(np.prod(shape))
+            self.parts.append((c, cs, shape, off, size))
+            if c.n_boundary:
+                J = c.point_jacobian()
+                if J is not None:
+                    jac_blocks.append((c.point_offset, off, J.tocoo()))
+            off += size
+        n_dof = off
+        n_pts = iface.n_points
+        rows, cols, vals = [], [], []
+        covered = np.zeros(n_pts, bool)
+        for p0, d0, J in jac_blocks:
+            rows.append(J.row + 2 * p0)
+            cols.append(J.col + d0)
+            vals.append(J.data)
+            covered[p0:p0 + J.shape[0] // 2] = True
+        if rows:
+            J = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                              shape=(2 * n_pts, n_dof))
+        else:
+            J = sp.csr_matrix((2 * n_pts, n_dof))
+        intact = si["bond_hist"][:, HIST_BROKEN] == 0.0
+        a = si["bond_pt"][intact]
+        seg = si["bond_seg"][intact]
+        s0, s1 = iface.seg[seg, 0], iface.seg[seg, 1]
+        if not (covered[a].all() and covered[s0].all() and covered[s1].all()):
+            raise ValueError("bond_mass_scaling: a bond joins a rigid body (its point map turns "
+                             "with the body); scale only bonds between deformable bodies")
+        xi = si["bond_xi0"][intact]
+        law = si["bond_law"][intact]
+        k = np.maximum(iface.law_kn[law], iface.law_kt[law]) * si["bond_len"][intact]
+        nb = len(a)
+        br = np.repeat(np.arange(2 * nb).reshape(nb, 2), 3, axis=0).reshape(nb, 3, 2)
+        pts = np.stack([a, s0, s1], axis=1)
+        w = np.stack([np.ones(nb), -(1.0 - xi), -xi], axis=1)
+        G = sp.csr_matrix((np.repeat(w[:, :, None], 2, axis=2).ravel(),
+                           (br.ravel(), (2 * pts[:, :, None] + np.arange(2)).ravel())),
+                          shape=(2 * nb, 2 * n_pts))
+        minv = np.concatenate([np.asarray(c.dof_inv_mass(cs), np.float64).ravel() for c, cs, *_ in self.parts])
+        free = minv > 0.0
+        B = (G @ J).tocsc()
+        B = B[:, np.flatnonzero(free)].tocsr()
+        bulk = max(model.omega2_bulk) if len(model.omega2_bulk) else 0.0
+        if not bulk > 0.0:
+            raise ValueError("bond_mass_scaling needs a bulk stiffness to scale to (a deformable body)")
+        self.alpha = 1.0 / (model.bond_mass_scaling * bulk)
+        self.k = np.repeat(k, 2)
+        self.free = np.flatnonzero(free)
+        self.minv = minv[free]
+        self.B = B
+        self.BT = B.T.tocsr()
+        S = sp.diags(1.0 / (self.alpha * self.k)) + (B @ sp.diags(self.minv) @ self.BT)
+        self.lu = splu(S.tocsc()) if nb else None
+        self.n_dof = n_dof
+        self.n_bonds = nb
+        self.bulk = bulk
+        #: (n_components,) bool: the components bulk and scaled bonds act on
+        self.coupled = np.array([w > 0.0 for w in model.omega2_bulk], bool)
+        for ci, comp in enumerate(model.components):
+            lo, hi = comp.point_offset, comp.point_offset + comp.n_boundary
+            self.coupled[ci] |= bool(np.any((pts >= lo) & (pts < hi)))
+
+    def _flat(self, key_index):
+        return np.concatenate([cs[c.dof_keys[key_index]].ravel() for c, cs, *_ in self.parts])
+
+    def velocities(self):
+        """All DOF velocities, flat (a copy)."""
+        return self._flat(0)
+
+    def correct(self, v_before):
+        """Turn the lumped kick that took the velocities from ``v_before`` (flat) to the
+        current ones into the kick of ``M'`` (in place in the components' states)."""
+        if self.lu is None:
+            return
+        v = self._flat(0)
+        dv = (v - v_before)[self.free]
+        y = self.lu.solve(self.B @ dv)
+        v[self.free] = v[self.free] - self.minv * (self.BT @ y)
+        for c, cs, shape, off, size in self.parts:
+            cs[c.dof_keys[0]][...] = v[off:off + size].reshape(shape)
+
+    def added_kinetic(self):
+        """``alpha sum_b k_b |B_b v|^2 / 2`` (µJ/m): the kinetic energy the added mass carries."""
+        if self.lu is None:
+            return 0.0
+        bv = self.B @ self._flat(0)[self.free]
+        return 0.5 * self.alpha * float(np.sum(self.k * bv * bv))
+
+    def omega2_cap(self):
+        """The bound of bulk + scaled bonds, 1/µs^2: ``max omega^2_bulk + 1 / alpha``."""
+        return self.bulk + 1.0 / self.alpha
