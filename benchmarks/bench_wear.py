@@ -1,6 +1,11 @@
 """The wear cell's cost: set-up, ms per step by phase, dt and what bounds it, 100 µs projected.
 
     python benchmarks/bench_wear.py [--steps 200] [--only demo|paper] [--threads 2] [--csv FILE]
+                                    [--run KEY=VALUE ...] [--grain KEY=VALUE ...]
+
+``--run`` sets ``[run]`` keys of both cases (``--run dt_estimate=lanczos --run
+bond_mass_scaling=1 --run dt_safety=0.8``), ``--grain`` meshfree options of the matrix
+grains (``--grain min_node_mass=0.5``): the same benchmark before and after a lever.
 
 For the demo (cases/wear_demo.toml) and the paper's full scene (cases/wear_paper.toml), two
 stages each: the compaction as the case starts it, and sliding (the same scene with the
@@ -66,12 +71,27 @@ def measure(case, stage, steps):
     }
 
 
+def _setting(text):
+    """``KEY=VALUE`` with VALUE read as TOML (``0.8``, ``"lanczos"`` or a bare word)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return key, value
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--only", choices=sorted(CASES))
     ap.add_argument("--csv", help="also write the rows to this CSV file")
     ap.add_argument("--threads", type=int, default=1, help="[run] threads of the cases (default 1)")
+    ap.add_argument("--run", action="append", default=[], type=_setting, metavar="KEY=VALUE",
+                    help="a [run] key of both cases (repeatable)")
+    ap.add_argument("--grain", action="append", default=[], type=_setting, metavar="KEY=VALUE",
+                    help="a meshfree option of the generated grains (repeatable)")
     args = ap.parse_args(argv)
     rows = []
     for name, file in CASES.items():
@@ -81,6 +101,10 @@ def main(argv=None):
         with open(path, "rb") as fh:
             raw = tomllib.load(fh)
         raw["run"]["threads"] = args.threads
+        raw["run"].update(dict(args.run))
+        for gen in raw.get("generators", []):
+            if gen.get("model") == "meshfree" and args.grain:
+                gen.setdefault("options", {}).update(dict(args.grain))
         for stage, case in (("compaction", copy.deepcopy(raw)), ("sliding", _sliding(raw))):
             r = measure(case, stage, args.steps)
             r["case"] = name

@@ -138,7 +138,7 @@ def mass_scaler(model, state):
     si = state.iface
     intact = int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
     sms = state.scratch.get("mass_scaling")
-    if sms is None or sms.n_bonds != intact:
+    if sms is None or sms.n_intact != intact:
         try:
             sms = state.scratch["mass_scaling"] = BondMassScaling(model, state)
         except ValueError as exc:

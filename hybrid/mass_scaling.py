@@ -72,6 +72,10 @@ class BondMassScaling:
         else:
             J = sp.csr_matrix((2 * n_pts, n_dof))
         intact = si["bond_hist"][:, HIST_BROKEN] == 0.0
+        self.n_intact = int(np.count_nonzero(intact))
+        law = si["bond_law"]
+        # a bond of zero tributary length has no spring: nothing to scale
+        intact &= np.maximum(iface.law_kn[law], iface.law_kt[law]) * si["bond_len"] > 0.0
         a = si["bond_pt"][intact]
         seg = si["bond_seg"][intact]
         s0, s1 = iface.seg[seg, 0], iface.seg[seg, 1]
