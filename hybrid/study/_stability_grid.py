@@ -41,12 +41,15 @@ CORNERS = {
         "stiff-fast": {"k0": 1e8, "E": 211000.0, "v_t": 500.0, "p_n": 100.0},
         "fine-fast": {"h": 0.05, "E": 211000.0, "v_t": 500.0, "p_n": 100.0},
         "soft-loaded": {"k0": 1e5, "E": 100.0, "v_t": 500.0, "p_n": 100.0},
+        "bulk": {"k0": 1e5, "E": 211000.0},
+        "light-fast": {"rho_d": 27.0, "v_t": 500.0, "E": 211000.0},
     },
-    "quick": {"stiff-fast": {"k0": 1e8, "E": 211000.0, "v_t": 500.0, "p_n": 100.0}},
+    "quick": {"bulk": {"k0": 1e5, "E": 211000.0}},
 }
 
-#: the corners where the largest stable step is bisected
-BISECTION_CORNERS = {"full": ["stiff-fast", "soft-loaded", "fine-fast"], "quick": ["stiff-fast"]}
+#: the corners where the largest stable step is bisected: one per term that bounds the step
+#: (bonds on the meshfree side, bulk waves, contacts on the rigid side)
+BISECTION_CORNERS = {"full": ["stiff", "bulk", "light-fast"], "quick": ["bulk"]}
 
 #: delta_res is kept at least this many times p_lim / k0 (the triangle's peak opening)
 CZM_DELTA_FACTOR = 2.0
@@ -79,7 +82,7 @@ def _workpiece_loads(tables):
     return found["force_table"], found["damper"], found["velocity_table"]
 
 
-def point_case(point, base=None, *, duration=None, dt=None):
+def point_case(point, base=None, *, duration=None, dt=None, dt_estimate=None):
     """The case tables of one point.
 
     Parameters
@@ -97,6 +100,8 @@ def point_case(point, base=None, *, duration=None, dt=None):
         µs, a shorter run (the output interval is scaled with it).
     dt : float, optional
         µs, a fixed step instead of ``"auto"``.
+    dt_estimate : str, optional
+        ``[run] dt_estimate`` (``"bounds"``, ``"lanczos"``); default: the base case's.
 
     Returns
     -------
@@ -111,6 +116,8 @@ def point_case(point, base=None, *, duration=None, dt=None):
         run["output_interval"] = float(duration) / max(round(frames), 1)
     if dt is not None:
         run["dt"] = float(dt)
+    if dt_estimate is not None:
+        run["dt_estimate"] = dt_estimate
     if "k0" in point:
         k0 = float(point["k0"])
         for c in t.get("contacts", []):

@@ -16,11 +16,15 @@ import math
 import os
 import sys
 
-__all__ = ["NAME", "HELP", "add_arguments", "main", "run_grid", "run_bisection", "analyse_row",
+__all__ = ["NAME", "HELP", "add_arguments", "main", "run_grid", "run_bisection", "analyse_row", "points_dir",
            "GRID_COLUMNS", "BISECTION_COLUMNS", "RUN_COLUMNS", "BISECTION_DURATION"]
 
 NAME = "stability"
 HELP = "stability of the explicit step on stiff and extreme cases (grid over k0, E, v_t, p_n, h; dt bisection)"
+
+#: what a run of the study costs (measured, docs/studies/stability.md)
+COST = {"full": "about 10 CPU-minutes for the grid and 4 for the bisection",
+        "quick": "about 3 CPU-minutes for the grid and 1 for the bisection"}
 
 #: µs: the bisection's short runs (the approach, the load ramp and 0.02 µs of sliding)
 BISECTION_DURATION = 0.08
@@ -45,7 +49,7 @@ def add_arguments(p):
     p.add_argument("-o", "--output", default="stability", metavar="FOLDER",
                    help="folder of the tables, figures and point results (default: stability)")
     p.add_argument("--quick", action="store_true",
-                   help="a smaller grid (12 points, one bisection corner, about 6 CPU-minutes)")
+                   help="a smaller grid (12 points, one bisection corner, about 4 CPU-minutes)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="worker processes (default: one per core; 0: serially in this process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -55,6 +59,9 @@ def add_arguments(p):
     p.add_argument("--rerun", action="store_true",
                    help="delete the folder's point results first (after a change of the code)")
     p.add_argument("--no-bisection", action="store_true", help="the grid only")
+    p.add_argument("--dt-estimate", choices=("bounds", "lanczos"), default=None,
+                   help="[run] dt_estimate of every point (default: the base case's); the point "
+                        "results go to FOLDER/points-ESTIMATE, the tables to FOLDER/ESTIMATE")
 
 
 def _cluster(args):
@@ -137,7 +144,13 @@ def _file_figures(path):
     return out
 
 
-def run_grid(folder, design="full", *, base=None, workers=None, scheduler=None, progress=True):
+def points_dir(folder, dt_estimate=None):
+    """Where the point results go: ``folder/points``, or ``folder/points-ESTIMATE``."""
+    return os.path.join(folder, "points" if dt_estimate is None else f"points-{dt_estimate}")
+
+
+def run_grid(folder, design="full", *, base=None, workers=None, scheduler=None, progress=True,
+             dt_estimate=None):
     """Run the grid's points (``dt = "auto"``) and analyse them.
 
     Parameters
@@ -146,6 +159,7 @@ def run_grid(folder, design="full", *, base=None, workers=None, scheduler=None, 
     design : ``"full"`` or ``"quick"``
     base : dict, optional, tables of the base case (default cases/stability_cell.toml)
     workers, scheduler : as `hybrid.sweep.run_points`
+    dt_estimate : str, optional, ``[run] dt_estimate`` of every point
 
     Returns
     -------
@@ -156,8 +170,8 @@ def run_grid(folder, design="full", *, base=None, workers=None, scheduler=None, 
 
     base = read_base() if base is None else base
     pts = grid_points(design)
-    jobs = [(p["name"], point_case({k: p[k] for k in _VALUES}, base)) for p in pts]
-    rows = run_points(jobs, os.path.join(folder, "points"), workers=workers, scheduler=scheduler,
+    jobs = [(p["name"], point_case({k: p[k] for k in _VALUES}, base, dt_estimate=dt_estimate)) for p in pts]
+    rows = run_points(jobs, points_dir(folder, dt_estimate), workers=workers, scheduler=scheduler,
                       progress=progress)
     return [analyse_row(r, p["role"], {k: p[k] for k in _VALUES}) for r, p in zip(rows, pts)]
 
@@ -175,7 +189,7 @@ def _next_s(lo, hi, s_min=1 / 64, s_max=64.0):
 
 
 def run_bisection(folder, corners, grid_rows, *, base=None, rel_tol=0.1, max_runs=10, workers=None,
-                  scheduler=None, progress=True, duration=BISECTION_DURATION):
+                  scheduler=None, progress=True, duration=BISECTION_DURATION, dt_estimate=None):
     """Largest stable fixed step ``dt = s * dt_c`` at each corner, by bisection on s.
 
     ``dt_c`` is the corner's smallest critical-step estimate in its grid run (``dt =
@@ -221,8 +235,9 @@ def run_bisection(folder, corners, grid_rows, *, base=None, rel_tol=0.1, max_run
         if not batch:
             break
         jobs = [(f"bisect-{c}-s{s:.5g}", point_case(todo[c]["values"], base, duration=duration,
-                                                     dt=s * todo[c]["dtc"])) for c, s in batch]
-        rows = run_points(jobs, os.path.join(folder, "points"), workers=workers, scheduler=scheduler,
+                                                     dt=s * todo[c]["dtc"], dt_estimate=dt_estimate))
+                for c, s in batch]
+        rows = run_points(jobs, points_dir(folder, dt_estimate), workers=workers, scheduler=scheduler,
                           progress=progress)
         for (c, s), r in zip(batch, rows):
             a = analyse_row(r)
@@ -258,8 +273,7 @@ def _cell(v):
     return v
 
 
-def _clear_points(folder):
-    d = os.path.join(folder, "points")
+def _clear_points(d):
     if not os.path.isdir(d):
         return 0
     n = 0
@@ -279,26 +293,28 @@ def main(args):
     from ._stability_plot import plot_all
 
     design = "quick" if args.quick else "full"
-    folder = os.path.abspath(args.output)
+    root = os.path.abspath(args.output)
+    est = args.dt_estimate
+    folder = root if est is None else os.path.join(root, est)
     os.makedirs(folder, exist_ok=True)
     base = read_base(args.case)
     if args.rerun:
-        print(f"hybrid: removed {_clear_points(folder)} point results of {folder}", file=sys.stderr)
+        d = points_dir(root, est)
+        print(f"hybrid: removed {_clear_points(d)} point results of {d}", file=sys.stderr)
     n = len(grid_points(design))
     corners = [] if args.no_bisection else BISECTION_CORNERS[design]
-    cost = {"full": "about 15 CPU-minutes for the grid and 8 for the bisection",
-            "quick": "about 4 CPU-minutes for the grid and 2 for the bisection"}[design]
+    cost = COST[design]
     print(f"hybrid: stability study ({design}): {n} grid points, bisection at {len(corners)} corners; "
           f"{cost} on the 2-core machine of docs/studies/stability.md", file=sys.stderr)
     t0, c0 = time.perf_counter(), time.process_time()
     scheduler, cluster, workers = _cluster(args)
     try:
-        grid = run_grid(folder, design, base=base, workers=workers, scheduler=scheduler)
+        grid = run_grid(root, design, base=base, workers=workers, scheduler=scheduler, dt_estimate=est)
         _write_csv(os.path.join(folder, "grid.csv"), grid, GRID_COLUMNS)
         bis, runs = [], []
         if corners:
-            bis, runs = run_bisection(folder, corners, grid, base=base, workers=workers, scheduler=scheduler,
-                                      rel_tol=0.1 if design == "full" else 0.25)
+            bis, runs = run_bisection(root, corners, grid, base=base, workers=workers, scheduler=scheduler,
+                                      rel_tol=0.1 if design == "full" else 0.25, dt_estimate=est)
             _write_csv(os.path.join(folder, "bisection.csv"), bis, BISECTION_COLUMNS)
             _write_csv(os.path.join(folder, "bisection_runs.csv"), runs, RUN_COLUMNS)
     finally:

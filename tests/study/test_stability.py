@@ -193,3 +193,14 @@ def test_stability_quick_study(tmp_path):
     with open(tmp_path / "bisection.csv") as f:
         b = list(csv.DictReader(f))
     assert len(b) == 1 and float(b[0]["ratio"]) >= 0.5
+
+
+def test_stability_jump_finder_names_a_group():
+    """The diagnostic steps a point and names the contact group of a jump (here any change
+    above -1 uJ/m: the first step with contacts), or returns None below the threshold."""
+    from hybrid.study._stability_jump import first_jump
+
+    assert first_jump({"h": 0.5}, 1.0, t_end=0.004) is None
+    out = first_jump({"h": 0.5}, -1.0, t_end=0.004)
+    assert out["step"] == 1 and out["h"] > 0 and out["body"] and out["other"]
+    assert set(out) >= {"pen", "len", "seg", "vertex", "energy", "rebuilt", "balance"}
