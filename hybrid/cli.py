@@ -181,9 +181,10 @@ def _cmd_fit(args):
             continue
         lo, hi = ft["exponent_ci"]
         paper = f", paper {f['paper'][0]:g} {f['x']}^{f['paper'][1]:g}" if f["paper"] else ""
+        spread = (f"95 % interval of the exponent [{lo:.4g}, {hi:.4g}], R^2 {ft['r2']:.4f}, "
+                  if ft["n"] >= 3 else "")
         print(f"{f['summary']}: rate = {ft['prefactor']:.4g} {f['x']}^{ft['exponent']:.4f} "
-              f"(95 % interval of the exponent [{lo:.4g}, {hi:.4g}], R^2 {ft['r2']:.4f}, "
-              f"{ft['n']} points){paper}" + (f"; {f['message']}" if f["message"] else ""))
+              f"({spread}{ft['n']} points){paper}" + (f"; {f['message']}" if f["message"] else ""))
     print(write_fits(fits, os.path.join(folder, "fit.csv")))
     print(plot_fits(fits, os.path.join(folder, "fit.png")))
     return 0 if all(f["fit"] is not None for f in fits) else 1

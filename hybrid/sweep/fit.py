@@ -192,8 +192,12 @@ def plot_fits(fits, path):
             ci = ft["exponent_ci"]
             band = f" [{ci[0]:.3g}, {ci[1]:.3g}]" if math.isfinite(ci[0]) else ""
             r2 = f", R² {ft['r2']:.3f}" if ft["n"] >= 3 else ""
-            ax.loglog(grid, ft["prefactor"] * grid ** ft["exponent"], "-", color="tab:blue",
+            ux = [p[1] for p in f["points"]]
+            inside = np.geomspace(min(ux), max(ux), 20)
+            ax.loglog(inside, ft["prefactor"] * inside ** ft["exponent"], "-", color="tab:blue",
                       label=f"fit {ft['prefactor']:.4g} {x}^{ft['exponent']:.3f}{band}{r2}")
+            ax.loglog(grid, ft["prefactor"] * grid ** ft["exponent"], ":", color="tab:blue", lw=1,
+                      label="fit extrapolated")
         if f["paper"] is not None:
             a, b = f["paper"]
             ax.loglog(grid, a * grid ** b, "--", color="tab:red", label=f"paper {a:g} {x}^{b:g}")
@@ -210,8 +214,9 @@ def plot_fits(fits, path):
         title = os.path.basename(os.path.dirname(os.path.abspath(f["summary"]))) or f["summary"]
         ax.set_title(f"{title}: {len(f['points'])} of {len(f['points']) + len(f['left_out'])} points fitted")
         if f["message"] and ft is None:
-            ax.text(0.5, 0.5, f["message"], transform=ax.transAxes, ha="center", va="center",
-                    wrap=True, fontsize=9, color="tab:gray")
+            ax.text(0.5, 0.5, f["message"].replace(" (", "\n("), transform=ax.transAxes, ha="center",
+                    va="center", fontsize=9, color="0.3",
+                    bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.7"})
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     fig.tight_layout()

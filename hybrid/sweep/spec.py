@@ -275,6 +275,8 @@ def summarize_sweep(sweep, folder=None):
             if state == "incomplete":
                 try:
                     row.update(point_summary(path))
+                    row["wear_note"] = f"unfinished, so far: {row['wear_status']} ({row['wear_note']})"
+                    row["wear_status"] = "unfinished"
                 except Exception as e:  # noqa: BLE001 - not readable yet: say so
                     row["error"] = _one_line(e)
         row["params"] = dict(p)
