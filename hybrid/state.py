@@ -1,5 +1,6 @@
 """Everything a step changes, in one object: a checkpoint is one write of it."""
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +38,16 @@ class State:
     wear: dict = field(default_factory=dict)
     timestep: dict = field(default_factory=dict)
     scratch: dict = field(default_factory=dict)
+
+    def __deepcopy__(self, memo):
+        """A copy of everything but ``scratch`` (derived objects, rebuilt on demand)."""
+        import copy
+
+        out = State()
+        for f in dataclasses.fields(self):
+            if f.name != "scratch":
+                setattr(out, f.name, copy.deepcopy(getattr(self, f.name), memo))
+        return out
 
     def arrays(self):
         """Flat mapping ``name -> array`` of every array in the state (for checkpoints)."""

@@ -83,3 +83,16 @@ def test_mass_scaling_refuses_bonds_on_rigid_bodies():
     case["run"]["bond_mass_scaling"] = 1.0
     with pytest.raises(CaseError, match="bond_mass_scaling"):
         hybrid.build_scene(case)
+
+
+def test_mass_scaling_runs_and_rolls_back(tmp_path):
+    import copy
+
+    case = scaled()
+    case["run"].update(duration=0.002, output_interval=0.001)
+    res = hybrid.run(case, out=tmp_path / "r.h5")
+    assert res.stats["completed"]
+    sc = hybrid.build_scene(scaled())
+    mass_scaler(sc.model, sc.state)
+    twin = copy.deepcopy(sc.state)  # the runner's snapshot: derived objects are rebuilt
+    assert twin.scratch == {} and mass_scaler(sc.model, twin).n_bonds == mass_scaler(sc.model, sc.state).n_bonds
