@@ -124,7 +124,8 @@ def fit_summary(path, x=None):
         if r["status"] == "failed":
             left.append((r["name"], xv, f"failed: {r.get('error') or 'no error text'}"))
         elif r["status"] not in ("done", "skipped"):
-            left.append((r["name"], xv, f"{r['status']}: not run to its end"))
+            left.append((r["name"], xv, "missing: not run" if r["status"] == "missing"
+                         else f"{r['status']}: not run to its end"))
         elif not math.isfinite(rate):
             left.append((r["name"], xv, f"{r.get('wear_status') or 'no rate'}: {r.get('wear_note') or ''}".rstrip(": ")))
         elif rate <= 0:

@@ -71,7 +71,7 @@ def test_fit_summary_leaves_out_points_without_a_rate(tmp_path):
     assert f["fit"]["exponent"] == pytest.approx(-1.066, rel=1e-10) and f["paper"] == (93.57, -1.066)
     assert [(n, r) for n, _, r in f["left_out"]] == [
         ("p_lim-800", "no wear: no grain ejected"), ("p_lim-25", "failed: InstabilityError: unstable"),
-        ("p_lim-12", "missing: not run to its end")]
+        ("p_lim-12", "missing: not run")]
     out = write_fits([f], tmp_path / "fit.csv")
     with open(out, newline="") as fh:
         row = next(csv.DictReader(fh))
