@@ -103,7 +103,8 @@ def plot_levels(levels, rows, ref, cfg, path):
     hs = sorted({r["node_spacing"] for r in disc}, reverse=True)
     cmap = plt.get_cmap("viridis")
     col = {h: cmap(i / max(len(hs) - 1, 1) * 0.85) for i, h in enumerate(hs)}
-    ls = {s: st for s, st in zip(sorted({r["dt_safety"] for r in disc}, reverse=True), ("-", "--", ":", "-."))}
+    safeties = sorted({r["dt_safety"] for r in disc}, reverse=True)
+    ls = dict(zip(safeties, ("-", "--", ":", "-.")))
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharex=True)
     for ax, j, key in ((axes[0], 1, "h_w"), (axes[1], 2, "h_d")):
         for r in rows:

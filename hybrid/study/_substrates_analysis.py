@@ -188,6 +188,7 @@ def damage_summary(path, bonded, group="grains", base_y=2.0, h=0.2):
     D = D[bonded]
     at_base = np.abs(ref[bonded, 1] - base_y) < 0.5 * h
     hist, _ = np.histogram(D, bins=np.array(HIST_BINS))
-    return {"mean_D": float(D.mean()), "mean_D_base": float(D[at_base].mean()) if at_base.any() else float("nan"),
+    mean_base = float(D[at_base].mean()) if at_base.any() else float("nan")
+    return {"mean_D": float(D.mean()), "mean_D_base": mean_base,
             "broken_fraction": float(np.mean(D >= 1.0 - 1e-9)), "hist": hist, "D": D, "D_nodes": D_nodes,
             "ejected": ejected}

@@ -126,7 +126,8 @@ def plot_damage(damage, path):
 
     plt = _plt()
     col = _colors(list(damage))
-    labels = ["0", "<0.1"] + [f"{HIST_BINS[i]:.1f}-{HIST_BINS[i + 1]:.1f}" for i in range(2, 10)] + ["0.9-1", "1"]
+    mid = [f"{HIST_BINS[i]:.1f}-{HIST_BINS[i + 1]:.1f}" for i in range(2, 10)]
+    labels = ["0", "<0.1"] + mid + ["0.9-1", "1"]
     labels = labels[:len(HIST_BINS) - 1]
     n = len(damage)
     w = 0.8 / max(n, 1)
