@@ -282,3 +282,37 @@ def test_local_cluster_two_workers(tmp_path):
 
     with h5py.File(rows[0]["result"], "r") as f:
         assert tomllib.loads(f.attrs["case"])["run"]["threads"] == 1
+
+
+@pytest.mark.parametrize("name,label,values,fixed", [
+    ("sweep_plim.toml", "p_lim", [50.0, 100.0, 200.0, 400.0, 800.0], ("dD_f", 0.001)),
+    ("sweep_dDf.toml", "dD_f", [0.0001, 0.001, 0.01, 0.05, 0.1, 0.5], ("p_lim", 800.0))])
+def test_paper_sweep_files(name, label, values, fixed, tmp_path):
+    """The shipped sweeps: their points at demo and full scale set the right keys on every
+    fatigue bond; the first demo point of the p_lim sweep builds and runs a few frames (the
+    dD_f sweep's points differ from it in two bond values only)."""
+    path = os.path.join(ROOT, "cases", name)
+    for base in (None, os.path.join(ROOT, "cases", "wear_paper.toml")):
+        s = load_sweep(path, base=base)
+        assert s.labels == (label,) and [p[label] for p in s.params] == values
+        for (pname, case), v in zip(s.points, values):
+            bonds = [c for c in case.contacts if c["law"] == "czm-fatigue"]
+            assert len(bonds) == 2 and all(c[label] == v and c[fixed[0]] == fixed[1] for c in bonds), pname
+            assert case.run["checkpoint_interval"] == 0.25
+    s = load_sweep(path)
+    assert s.base.endswith("wear_demo.toml")
+    if name != "sweep_plim.toml":
+        return
+    pname, case = s.points[0]
+    import tomllib
+
+    tables = tomllib.loads(case.text)
+    tables["run"].update(duration=2e-4, output_interval=1e-4)
+    row = run_points([(pname, load_case_here(tables))], tmp_path, workers=0, progress=False)[0]
+    assert row["status"] == "done" and row["completed"] and row["t_end_us"] == pytest.approx(2e-4), row["error"]
+
+
+def load_case_here(tables):
+    import hybrid
+
+    return hybrid.load_case(tables, base_dir=os.path.join(ROOT, "cases"))
