@@ -79,7 +79,7 @@ def plot_error(rows, scatter, ref, cfg, path):
         ax.set_title(f"{key}: h = node spacing (µm), s = dt_safety; x = other seeds", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
         if len(e):
-            ax.legend(fontsize=8, loc="lower left")
+            ax.legend(fontsize=8, loc="best")
     fig.suptitle("Wear demo cut: error of the wear levels against run time", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
