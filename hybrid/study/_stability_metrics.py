@@ -11,7 +11,7 @@ largest depth of the run would need the step loop to record it (docs/studies/sta
 
 import math
 
-__all__ = ["ENERGY_TOL", "PENETRATION_TOL", "frame_penetration", "file_finite", "classify", "CRITERIA"]
+__all__ = ["ENERGY_TOL", "PENETRATION_TOL", "frame_points", "frame_penetration", "file_finite", "classify", "CRITERIA"]
 
 #: largest energy balance error of a passing point (max |balance change| / max energy)
 ENERGY_TOL = 0.01
@@ -21,45 +21,105 @@ PENETRATION_TOL = 0.5
 CRITERIA = ("run", "finite", "energy", "penetration")
 
 
-def _tree(points):
-    from scipy.spatial import cKDTree
-
-    return cKDTree(points)
-
-
 def _point_rows(model, state, f):
     """Per component: how to put its boundary points back at a frame.
 
     Returns a list of ``(component index, kind, data)``: rigid components take their
     bodies' ``(x, y, angle)`` rows (``data`` the body names); deformable ones the
     displacement of the field node at each boundary point (``data`` = ``[(group, point
-    slice rows, node rows)]``), matched by the reference position (a boundary point of
-    the FEM and meshfree components is a field node).
+    rows, node rows)]``), matched by the reference position within the point's own body
+    (a boundary point of the FEM and meshfree components is a field node; grains that meet
+    at a vertex have nodes at the same place).
     """
     import numpy as np
+    from scipy.spatial import cKDTree
 
     out = []
     x0 = state.iface["x"]
+    pt_body = model.interface.pt_body
     for ci, comp in enumerate(model.components):
         sl = slice(comp.point_offset, comp.point_offset + comp.n_boundary)
         if not comp.deformable:
             out.append((ci, "rigid", list(comp.body_names)))
             continue
         pts = x0[sl]
+        names = np.array([model.body_names[b] for b in pt_body[sl]])
         left = np.ones(len(pts), bool)
         parts = []
         for group in comp.node_reference():
-            ref = f[f"nodes/{group}/reference_position"][:]
-            d, row = _tree(ref).query(pts, distance_upper_bound=1e-9 * max(1.0, float(np.abs(ref).max())))
-            hit = np.isfinite(d) & left
-            left &= ~hit
-            parts.append((group, np.flatnonzero(hit), row[hit]))
+            g = f[f"nodes/{group}"]
+            ref = g["reference_position"][:]
+            node_name = np.array([n.decode() if isinstance(n, bytes) else str(n) for n in g["body_names"][:]])[g["body"][:]]
+            tol = 1e-9 * max(1.0, float(np.abs(ref).max()))
+            near = cKDTree(ref).query_ball_point(pts, tol)
+            rows, nodes = [], []
+            for k in np.flatnonzero(left):  # set-up, once per file: a loop over points is fine here
+                same = [j for j in near[k] if node_name[j] == names[k]]
+                if same:
+                    rows.append(k)
+                    nodes.append(same[0])
+            rows = np.array(rows, np.int64)
+            left[rows] = False
+            parts.append((group, rows, np.array(nodes, np.int64)))
         if left.any():
             k = int(np.flatnonzero(left)[0])
             raise ValueError(f"boundary point {k} of the {comp.kind} component at {pts[k]} is not a "
-                             "field node of the result file: its frames cannot be put back")
+                             "field node of its body in the result file: its frames cannot be put back")
         out.append((ci, "deformable", parts))
     return out
+
+
+def frame_points(path):
+    """The boundary points of every saved frame, where the run had them.
+
+    Parameters
+    ----------
+    path : str, a result file of `hybrid.run`
+
+    Yields
+    ------
+    First ``(model, h)``: the scene built from the file's case and its smallest node
+    spacing (µm); then, per frame, ``(t, x, active)``: time (µs), the interface's boundary
+    points ``(n, 2)`` µm (rigid bodies placed by their saved position and angle, deformable
+    ones at their field nodes' saved displacement) and ``(n,)`` bool, false on the points of
+    grains the wear probe ejected.
+    """
+    import tomllib
+
+    import h5py
+    import numpy as np
+
+    from ..case import load_case
+    from ..scene import build_scene
+
+    with h5py.File(path, "r", locking=False) as f:
+        case = load_case(tomllib.loads(f.attrs["case"]))
+        scene = build_scene(case)
+        model, state = scene.model, scene.state
+        h = min([b["node_spacing"] for b in case.bodies] + [g["node_spacing"] for g in case.generators])
+        yield model, h
+        if not model.interface.active:
+            return
+        plan = _point_rows(model, state, f)
+        t = f["time"][:]
+        for k in range(len(t)):
+            x = np.empty_like(state.iface["x"])
+            v = np.empty_like(x)
+            active = np.ones(len(x), bool)
+            for ci, kind, data in plan:
+                comp, cs = model.components[ci], state.comp[ci]
+                off = comp.point_offset
+                sl = slice(off, off + comp.n_boundary)
+                if kind == "rigid":
+                    q = np.array([[*f[f"bodies/{b}/position"][k], f[f"bodies/{b}/angle"][k]] for b in data])
+                    comp.boundary_kinematics(dict(cs, q=np.ascontiguousarray(q, np.float64)), x[sl], v[sl])
+                    continue
+                for group, rows, nodes in data:
+                    g = f[f"nodes/{group}"]
+                    x[off + rows] = g["reference_position"][:][nodes] + g["displacement"][k][nodes]
+                    if "active" in g:
+                        active[off + rows] = g["active"][k][nodes].astype(bool)
+            yield float(t[k]), x, active
 
 
 def frame_penetration(path):
@@ -77,65 +137,34 @@ def frame_penetration(path):
     A grain ejected by the wear probe (its nodes ``active`` false) is left out from then on:
     it is frozen and the detection ignores it.
     """
-    import tomllib
-
-    import h5py
     import numpy as np
 
-    from ..case import load_case
     from ..kernels.overlap import point_overlaps
-    from ..scene import build_scene
 
-    with h5py.File(path, "r", locking=False) as f:
-        case = load_case(tomllib.loads(f.attrs["case"]))
-        scene = build_scene(case)
-        model, state = scene.model, scene.state
-        iface = model.interface
-        t = f["time"][:]
-        n = len(t)
-        depth = np.zeros(n)
-        where = [""] * n
-        h = min([b["node_spacing"] for b in case.bodies] + [g["node_spacing"] for g in case.generators])
-        if not iface.active or len(iface.seg) == 0:
-            return {"time": t, "depth": depth, "where": where, "h": h}
-        plan = _point_rows(model, state, f)
-        x = np.empty_like(state.iface["x"])
-        v = np.empty_like(x)
-        names = model.body_names
-        for k in range(n):
-            active = np.ones(len(x), bool)
-            for ci, kind, data in plan:
-                comp, cs = model.components[ci], state.comp[ci]
-                off = comp.point_offset
-                sl = slice(off, off + comp.n_boundary)
-                if kind == "rigid":
-                    q = np.array([[*f[f"bodies/{b}/position"][k], f[f"bodies/{b}/angle"][k]] for b in data])
-                    st = dict(cs, q=np.ascontiguousarray(q, np.float64))
-                    comp.boundary_kinematics(st, x[sl], v[sl])
-                    continue
-                for group, rows, nodes in data:
-                    g = f[f"nodes/{group}"]
-                    x[off + rows] = g["reference_position"][:][nodes] + g["displacement"][k][nodes]
-                    if "active" in g:
-                        active[off + rows] = g["active"][k][nodes].astype(bool)
-            keep = np.flatnonzero(active)
-            new = np.full(len(x), -1, np.int64)
-            new[keep] = np.arange(len(keep))
-            seg = new[iface.seg]
-            seg = np.ascontiguousarray(seg[(seg >= 0).all(axis=1)])
-            xk = np.ascontiguousarray(x[keep])
-            other = np.empty(len(keep), np.int64)
-            dk = np.empty(len(keep))
-            point_overlaps(xk, seg, np.ascontiguousarray(iface.pt_body[keep]), iface.body_group, iface.pair_law,
-                           iface.period, other, dk)
-            if len(dk) and np.isfinite(dk).all():
-                j = int(np.argmax(dk))
-                depth[k] = dk[j]
-                if dk[j] > 0:
-                    where[k] = f"{names[iface.pt_body[keep[j]]]} in {names[other[j]]}"
-            else:
-                depth[k] = math.nan
-    return {"time": t, "depth": depth, "where": where, "h": h}
+    frames = frame_points(path)
+    model, h = next(frames)
+    iface = model.interface
+    names = model.body_names
+    time, depth, where = [], [], []
+    for t, x, active in frames:
+        keep = np.flatnonzero(active)
+        new = np.full(len(x), -1, np.int64)
+        new[keep] = np.arange(len(keep))
+        seg = new[iface.seg]
+        seg = np.ascontiguousarray(seg[(seg >= 0).all(axis=1)])
+        other = np.empty(len(keep), np.int64)
+        dk = np.empty(len(keep))
+        point_overlaps(np.ascontiguousarray(x[keep]), seg, np.ascontiguousarray(iface.pt_body[keep]),
+                       iface.body_group, iface.pair_law, iface.period, other, dk)
+        time.append(t)
+        if not np.isfinite(x[keep]).all() or not np.isfinite(dk).all():
+            depth.append(math.nan)
+            where.append("")
+            continue
+        j = int(np.argmax(dk)) if len(dk) else 0
+        depth.append(float(dk[j]) if len(dk) else 0.0)
+        where.append(f"{names[iface.pt_body[keep[j]]]} in {names[other[j]]}" if len(dk) and dk[j] > 0 else "")
+    return {"time": np.array(time), "depth": np.array(depth), "where": where, "h": h}
 
 
 def file_finite(path):

@@ -32,6 +32,21 @@ def plot_all(folder, grid, bisection, runs, energy_tol, penetration_tol):
     return paths
 
 
+def _tick(v):
+    """1e5 and 2.11e5 rather than 100000 and 211000; 0.05, 3.4 and 2110 as they are."""
+    s = f"{v:.3g}" if v >= 1e4 else f"{v:g}"
+    return s.replace("e+0", "e").replace("e+", "e")
+
+
+def _value_ticks(ax, xs):
+    """Ticks at the swept values, labelled plainly (no minor labels on a short log axis)."""
+    from matplotlib.ticker import NullFormatter
+
+    ax.set_xticks(sorted(set(xs)))
+    ax.set_xticklabels([_tick(v) for v in sorted(set(xs))], fontsize=8)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def _axis_rows(grid, key):
     """Rows of the base point and of the sweep of ``key``, sorted by its value."""
     rows = [r for r in grid if r["role"] in ("base", f"axis:{key}")]
@@ -78,6 +93,8 @@ def plot_axes(path, grid, energy_tol, penetration_tol):
         ax.axvline(BASE[key], color="0.5", ls=":", lw=1)
         ax.grid(True, which="major", alpha=0.3)
         ax.set_xlabel(f"{LABELS[key]} ({UNITS[key]})")
+        for i in range(3):
+            _value_ticks(axs[i, j], xs)
     axs[0, 0].set_ylabel("energy balance error")
     axs[1, 0].set_ylabel("largest penetration / h")
     axs[2, 0].set_ylabel("step (us)")

@@ -12,7 +12,7 @@ import hybrid
 from hybrid.study import _stability_grid as grid
 from hybrid.study import stability
 from hybrid.study._stability_metrics import (ENERGY_TOL, PENETRATION_TOL, classify, file_finite,
-                                             frame_penetration)
+                                             frame_penetration, frame_points)
 
 
 def _values(p):
@@ -126,6 +126,10 @@ def test_stability_point_end_to_end(tmp_path):
     assert deepest > 0.0
     pen = frame_penetration(tmp_path / "points" / "tiny.h5")
     assert pen["depth"][-1] == pytest.approx(deepest, rel=1e-9)
+    *_, (t_last, x_last, active) = frame_points(tmp_path / "points" / "tiny.h5")
+    assert t_last == pytest.approx(0.05) and active.all()
+    # every boundary point (rigid, FEM and meshfree) is put back where the run had it
+    assert np.allclose(x_last, res.scene.state.iface["x"], rtol=0.0, atol=1e-12)
     assert out["penetration_over_h"] == pytest.approx(pen["depth"].max() / 0.5)
 
 
