@@ -157,7 +157,8 @@ def plot_bisection(path, bisection, runs, energy_tol):
     for ax, b in zip(axs[0], bisection):
         rs = sorted([r for r in runs if r["corner"] == b["corner"]], key=lambda r: r["s"])
         for r in rs:
-            y = _floor(r["balance_error"], 1e-7)
+            # a run the guard stopped is drawn at 1 (its error is of its last good frame)
+            y = 1.0 if r.get("status") == "failed" else _floor(r["balance_error"], 1e-7)
             ax.plot([r["s"]], [y if y == y else 1.0], **(_PASS if r["passed"] else _FAIL))
         ax.axhline(energy_tol, color="tab:red", ls="--", lw=1)
         ax.axvline(1.0, color="0.4", ls=":", lw=1)
@@ -165,11 +166,15 @@ def plot_bisection(path, bisection, runs, energy_tol):
             ax.axvline(b["s_stable"], color="tab:green", lw=1.5)
         ax.set_xscale("log")
         ax.set_yscale("log")
+        if rs:
+            _value_ticks(ax, [round(r["s"], 2) for r in rs])
+            for label in ax.get_xticklabels():
+                label.set_rotation(45)
         ax.set_xlabel("s = fixed dt / smallest critical estimate")
         ax.set_title(f"{b['corner']}: largest stable s = {b['ratio']:.3g}\n"
                      f"(dt_c = {b['dt_critical_us']:.3g} us)", fontsize=10)
         ax.grid(True, which="major", alpha=0.3)
-    axs[0, 0].set_ylabel("energy balance error (unstable runs: at 1 when stopped)")
+    axs[0, 0].set_ylabel("energy balance error (runs the guard stopped: at 1)")
     axs[0, 0].plot([], [], **_PASS, label="stable")
     axs[0, 0].plot([], [], **_FAIL, label="unstable")
     axs[0, 0].legend(fontsize=8, loc="upper left")
