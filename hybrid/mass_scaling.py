@@ -95,14 +95,25 @@ class BondMassScaling:
         minv = np.concatenate([np.asarray(c.dof_inv_mass(cs), np.float64).ravel() for c, cs, *_ in self.parts])
         free = minv > 0.0
         B = (G @ J).tocsc()
-        B = B[:, np.flatnonzero(free)].tocsr()
+        # the DOFs the bonds move: free ones in a bonded point's support (the others keep
+        # their lumped kick, and are never read)
+        touched = np.flatnonzero(free & (np.diff(B.indptr) > 0))
+        B = B[:, touched].tocsr()
         bulk = max(model.omega2_bulk) if len(model.omega2_bulk) else 0.0
         if not bulk > 0.0:
             raise ValueError("bond_mass_scaling needs a bulk stiffness to scale to (a deformable body)")
         self.alpha = 1.0 / (model.bond_mass_scaling * bulk)
         self.k = np.repeat(k, 2)
-        self.free = np.flatnonzero(free)
-        self.minv = minv[free]
+        self.free = touched
+        self.minv = minv[touched]
+        # per component: (its DOF array, flat view, the rows of `free` in it, their local index)
+        self._where = []
+        for c, cs, shape, off, size in self.parts:
+            lo, hi = np.searchsorted(touched, [off, off + size])
+            if hi > lo:
+                if not cs[c.dof_keys[0]].flags.c_contiguous:
+                    raise ValueError(f"the {c.kind} component's DOF velocities are not contiguous")
+                self._where.append((c.dof_keys[0], cs, lo, hi, touched[lo:hi] - off))
         self.B = B
         self.BT = B.T.tocsr()
         S = sp.diags(1.0 / (self.alpha * self.k)) + (B @ sp.diags(self.minv) @ self.BT)
@@ -116,30 +127,29 @@ class BondMassScaling:
             lo, hi = comp.point_offset, comp.point_offset + comp.n_boundary
             self.coupled[ci] |= bool(np.any((pts >= lo) & (pts < hi)))
 
-    def _flat(self, key_index):
-        return np.concatenate([cs[c.dof_keys[key_index]].ravel() for c, cs, *_ in self.parts])
-
     def velocities(self):
-        """All DOF velocities, flat (a copy)."""
-        return self._flat(0)
+        """The velocities of the DOFs the bonds move (`free` order, a copy)."""
+        v = np.empty(len(self.free))
+        for key, cs, lo, hi, idx in self._where:
+            v[lo:hi] = cs[key].reshape(-1)[idx]
+        return v
 
     def correct(self, v_before):
-        """Turn the lumped kick that took the velocities from ``v_before`` (flat) to the
-        current ones into the kick of ``M'`` (in place in the components' states)."""
+        """Turn the lumped kick that took the velocities from ``v_before`` (`velocities`)
+        to the current ones into the kick of ``M'`` (in place in the components' states)."""
         if self.lu is None:
             return
-        v = self._flat(0)
-        dv = (v - v_before)[self.free]
-        y = self.lu.solve(self.B @ dv)
-        v[self.free] = v[self.free] - self.minv * (self.BT @ y)
-        for c, cs, shape, off, size in self.parts:
-            cs[c.dof_keys[0]][...] = v[off:off + size].reshape(shape)
+        v = self.velocities()
+        y = self.lu.solve(self.B @ (v - v_before))
+        v -= self.minv * (self.BT @ y)
+        for key, cs, lo, hi, idx in self._where:
+            cs[key].reshape(-1)[idx] = v[lo:hi]
 
     def added_kinetic(self):
         """``alpha sum_b k_b |B_b v|^2 / 2`` (µJ/m): the kinetic energy the added mass carries."""
         if self.lu is None:
             return 0.0
-        bv = self.B @ self._flat(0)[self.free]
+        bv = self.B @ self.velocities()
         return 0.5 * self.alpha * float(np.sum(self.k * bv * bv))
 
     def omega2_cap(self):

@@ -17,7 +17,8 @@ def scaled(c=1.0):
 
 
 def _kick_pair(sms, dv0):
-    """(velocities before, after the correction) of a lumped kick dv0 (flat)."""
+    """(velocities before, after the correction) of a lumped kick dv0 on the DOFs the
+    bonds move (`BondMassScaling.free` order)."""
     v1 = sms.velocities()
     v0 = v1 - dv0
     sms.correct(v0)
@@ -27,21 +28,19 @@ def _kick_pair(sms, dv0):
 def test_mass_scaling_solves_the_scaled_mass_exactly():
     sc = hybrid.build_scene(scaled())
     sms = mass_scaler(sc.model, sc.state)
-    f = sms.free
-    dv0 = np.zeros(sms.n_dof)
-    dv0[f] = np.random.default_rng(0).standard_normal(len(f))
+    dv0 = np.random.default_rng(0).standard_normal(len(sms.free))
     v0, v1 = _kick_pair(sms, dv0)
     K = (sms.BT @ (sms.k[:, None] * sms.B.toarray()))
     M = np.diag(1.0 / sms.minv)
-    want = np.linalg.solve(M + sms.alpha * K, M @ dv0[f])
-    assert np.allclose((v1 - v0)[f], want, rtol=1e-8, atol=1e-12 * np.abs(want).max())
+    want = np.linalg.solve(M + sms.alpha * K, M @ dv0)
+    assert np.allclose(v1 - v0, want, rtol=1e-8, atol=1e-12 * np.abs(want).max())
+    assert len(sms.free) < sms.n_dof  # interior DOFs are left out
 
 
 def test_mass_scaling_keeps_the_mass_of_a_translation():
     sc = hybrid.build_scene(scaled())
     sms = mass_scaler(sc.model, sc.state)
-    dv0 = np.zeros(sms.n_dof)
-    dv0[0::2] = 0.3  # every node of every body: x DOFs first in each (n, 2) array
+    dv0 = np.where(sms.free % 2 == 0, 0.3, 0.0)  # x of every node: (n, 2) arrays, even offsets
     v0, v1 = _kick_pair(sms, dv0)
     assert np.allclose(v1 - v0, dv0, rtol=0, atol=1e-12)
     assert sms.added_kinetic() < 1e-20 + 1e-12 * energies(sc.model, sc.state)["kinetic"]
