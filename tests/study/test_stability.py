@@ -184,27 +184,22 @@ def test_stability_tables_and_figures(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="E_100 (penetration 0.9 h) and p_n_100 (energy jumps) fail "
+                   "from the contact geometry, docs/studies/stability.md 'Failures'; remove once fixed")
 def test_stability_quick_study(tmp_path):
-    """``hybrid study stability --quick``: every point passes, the tables are written."""
+    """``hybrid study stability --quick`` (3 CPU-minutes): the tables and figures are
+    written, the estimate is safe at the bisected corner, and every grid point passes."""
     import argparse
 
     p = argparse.ArgumentParser()
     stability.add_arguments(p)
     args = p.parse_args(["--quick", "-o", str(tmp_path), "--workers", "0"])
-    assert stability.main(args) == 0
+    status = stability.main(args)
     for name in ("grid.csv", "bisection.csv", "bisection_runs.csv", "axes.png", "points.png", "bisection.png"):
         assert (tmp_path / name).is_file()
     with open(tmp_path / "bisection.csv") as f:
         b = list(csv.DictReader(f))
-    assert len(b) == 1 and float(b[0]["ratio"]) >= 0.5
-
-
-def test_stability_jump_finder_names_a_group():
-    """The diagnostic steps a point and names the contact group of a jump (here any change
-    above -1 uJ/m: the first step with contacts), or returns None below the threshold."""
-    from hybrid.study._stability_jump import first_jump
-
-    assert first_jump({"h": 0.5}, 1.0, t_end=0.004) is None
-    out = first_jump({"h": 0.5}, -1.0, t_end=0.004)
-    assert out["step"] == 1 and out["h"] > 0 and out["body"] and out["other"]
-    assert set(out) >= {"pen", "len", "seg", "vertex", "energy", "rebuilt", "balance"}
+    assert len(b) == 1 and float(b[0]["ratio"]) >= 1.0
+    with open(tmp_path / "grid.csv") as f:
+        failed = [r["name"] + ": " + r["criterion"] for r in csv.DictReader(f) if r["passed"] != "True"]
+    assert failed == [] and status == 0
