@@ -41,7 +41,7 @@ def plot_work_precision(rows, path, checks=()):
 
     plt = _plt()
     col = _colors([r["model"] for r in rows])
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6))
     keys = (("stress_error", "stress error under the grain (relative L2 of the sigma_yy profiles)"),
             ("damage_node_error", "damage error: mean |D - D_ref| over the bonded nodes"))
     ref = next((r for r in rows if r["model"] == REFERENCE), None)
@@ -54,16 +54,17 @@ def plot_work_precision(rows, path, checks=()):
             if c > 0:
                 ax.loglog([c], [e], "o", mfc="none", color=col[r["model"]], ms=8)
                 ax.plot([c, w], [e, e], "-", color=col[r["model"]], lw=0.8, alpha=0.6)
-            ax.annotate(r["label"], (w, e), textcoords="offset points", xytext=(6, 4), fontsize=8)
+            up = 4 if r["model"] not in {c["check"] for c in checks} else -11
+            ax.annotate(r["label"], (w, e), textcoords="offset points", xytext=(6, up), fontsize=8)
         for c, ls in zip(checks, (":", "-.", "--")):
             if c[key] > 0 and math.isfinite(c[key]):
                 ax.axhline(c[key], color="0.4", ls=ls, lw=1.0, label=f"{c['what']}: {c[key]:.3g}")
         if checks:
-            ax.legend(fontsize=7, loc="lower right")
+            ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1)
         if ref is not None and ref["wall_time_s"] > 0:
             ax.axvline(ref["wall_time_s"], color="k", ls="--", lw=0.8)
-            ax.text(ref["wall_time_s"], 0.02, " reference\n (P2, h/2)", transform=ax.get_xaxis_transform(),
-                    fontsize=8, va="bottom")
+            ax.text(ref["wall_time_s"], 0.98, "reference (P2, h/2) ", transform=ax.get_xaxis_transform(),
+                    fontsize=8, va="top", ha="right")
         ax.set_xlabel("run time (s): filled = wall, open = CPU")
         ax.set_ylabel(key.replace("_", " "))
         ax.set_title(title, fontsize=9)

@@ -18,6 +18,9 @@ __all__ = ["NAME", "HELP", "add_arguments", "main", "run_study", "analyse", "COL
 NAME = "substrates"
 HELP = "compare base models (rigid, FEM P1/P2/Q1, meshfree, thick matrix) under a ploughing grain"
 
+#: models --quick leaves out: P2 at h/4 takes a quarter of the others' step (4x their cost)
+QUICK_SKIPS = ("fem-P2-h4",)
+
 #: the columns of substrates.csv
 COLUMNS = ("model", "label", "status", "stress_error", "lateral_error", "depth_error",
            "mean_D", "mean_D_base", "broken_fraction", "damage_error", "damage_node_error",
@@ -34,7 +37,8 @@ def add_arguments(parser):
     parser.add_argument("--passes", type=int, default=3, metavar="N",
                         help="passes of the grain over the period (default 3)")
     parser.add_argument("--quick", action="store_true",
-                        help="one pass (under 2 minutes on 2 cores); --passes is ignored")
+                        help="one pass, without the P2 h/4 check (about 2 minutes on 2 free "
+                             "cores); --passes is ignored")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="dask workers (default: one per core; 0: serial, in this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -45,11 +49,15 @@ def main(args):
     """Run the study from parsed arguments; returns the exit status (1 if a point failed)."""
     import sys
 
+    from ._substrates_scene import MODELS
+
     passes = 1 if args.quick else args.passes
     if passes < 1:
         print(f"hybrid: study substrates: --passes = {passes}: must be >= 1", file=sys.stderr)
         return 2
-    rows = run_study(args.out, passes=passes, workers=args.workers, scheduler=args.scheduler)
+    models = [m for m in MODELS if m not in QUICK_SKIPS] if args.quick else None
+    rows = run_study(args.out, passes=passes, workers=args.workers, scheduler=args.scheduler,
+                     models=models)
     _print_table(rows)
     print(f"wrote {os.path.join(args.out, 'substrates.csv')} and the figures "
           f"work_precision.png, stress_profiles.png, damage.png in {args.out}")
