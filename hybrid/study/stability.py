@@ -23,8 +23,8 @@ NAME = "stability"
 HELP = "stability of the explicit step on stiff and extreme cases (grid over k0, E, v_t, p_n, h; dt bisection)"
 
 #: what a run of the study costs (measured, docs/studies/stability.md)
-COST = {"full": "about 10 CPU-minutes for the grid and 4 for the bisection",
-        "quick": "about 3 CPU-minutes for the grid and 1 for the bisection"}
+COST = {"full": "about 11 CPU-minutes for the grid and 3 for the bisection (13.3 measured)",
+        "quick": "about 3.3 CPU-minutes for the grid and its bisection (measured)"}
 
 #: µs: the bisection's short runs (the approach, the load ramp and 0.02 µs of sliding)
 BISECTION_DURATION = 0.08
@@ -49,7 +49,7 @@ def add_arguments(p):
     p.add_argument("-o", "--output", default="stability", metavar="FOLDER",
                    help="folder of the tables, figures and point results (default: stability)")
     p.add_argument("--quick", action="store_true",
-                   help="a smaller grid (12 points, one bisection corner, about 4 CPU-minutes)")
+                   help="a smaller grid (12 points, one bisection corner, about 3.3 CPU-minutes)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="worker processes (default: one per core; 0: serially in this process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
