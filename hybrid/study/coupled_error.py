@@ -22,8 +22,8 @@ HELP = "error of h_w(t), h_d(t) of the wear demo against run time (node spacing,
 #: (node spacing µm, dt_safety), the reference among them (the finest), the seeds of the
 #: sample scatter (the demo's first) and the point they are run at (the coarsest: the
 #: budget, docs/studies/coupled-error.md)
-FULL = {"duration": 1.0, "window": (0.65, 1.0),
-        "grid": ((0.5, 0.6), (0.35, 0.6), (0.25, 0.6), (0.25, 0.4)), "reference": (0.25, 0.4),
+FULL = {"duration": 0.9, "window": (0.65, 0.9),
+        "grid": ((0.5, 0.6), (0.35, 0.6), (0.25, 0.6), (0.25, 0.5)), "reference": (0.25, 0.5),
         "seeds": (3, 4, 5), "seed_point": (0.5, 0.6)}
 #: --quick: the compaction only (a check of the pipeline, not of the physics: the levels
 #: stay near 0 before sliding), at coarse spacings
