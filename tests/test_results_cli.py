@@ -102,9 +102,19 @@ def test_cli_plot(tmp_path):
 FULL_SCALE = {"wear_paper.toml"}
 
 
+def _case_files():
+    """The case files of cases/ (sweep files, with their ``[[axes]]``, are tested in tests/sweep)."""
+    out = []
+    for p in sorted(glob.glob(os.path.join(ROOT, "cases", "*.toml"))):
+        with open(p, "rb") as fh:
+            if "axes" not in tomllib.load(fh):
+                out.append(p)
+    return out
+
+
 @pytest.mark.parametrize("path", [
     pytest.param(p, marks=pytest.mark.slow) if os.path.basename(p) in FULL_SCALE else p
-    for p in sorted(glob.glob(os.path.join(ROOT, "cases", "*.toml")))])
+    for p in _case_files()])
 def test_cases_run_briefly(path, tmp_path):
     """Every case in cases/ builds and runs a few frames."""
     case = tomllib.load(open(path, "rb"))
