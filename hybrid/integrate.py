@@ -101,12 +101,10 @@ def _bonded_spectrum(model, state):
     row, computations]: the assembled bulk + bond eigenvalue (`hybrid.spectrum`), computed
     at set-up and again when the intact bonds fall below `LANCZOS_REFRESH` of its count;
     ``state.timestep["lanczos_coupled"]`` (n_components,) the components it acts on."""
-    from .laws.czm import HIST_BROKEN
     from .spectrum import largest_bonded_eigenvalue
 
     ts = state.timestep
-    si = state.iface
-    intact = int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
+    intact = _intact_bonds(state)
     old = ts.get("lanczos")
     if old is None or intact < LANCZOS_REFRESH * old[1]:
         w2, (ci, body, row), nb, coupled = largest_bonded_eigenvalue(model, state)
@@ -114,6 +112,14 @@ def _bonded_spectrum(model, state):
         ts["lanczos"] = np.array([w2, nb, ci, body, row, n], np.float64)
         ts["lanczos_coupled"] = coupled
     return ts["lanczos"], ts["lanczos_coupled"].astype(bool)
+
+
+def _intact_bonds(state):
+    """The number of bonds of the state that have not broken."""
+    from .laws.czm import HIST_BROKEN
+
+    si = state.iface
+    return int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
 
 
 def _bonded_part(model, state):
@@ -132,13 +138,10 @@ def mass_scaler(model, state):
     use and again after bonds broke, kept in ``state.scratch``), or None when it is off."""
     if not model.bond_mass_scaling > 0.0:
         return None
-    from .laws.czm import HIST_BROKEN
     from .mass_scaling import BondMassScaling
 
-    si = state.iface
-    intact = int(np.count_nonzero(si["bond_hist"][:, HIST_BROKEN] == 0.0)) if "bond_hist" in si else 0
     sms = state.scratch.get("mass_scaling")
-    if sms is None or sms.n_intact != intact:
+    if sms is None or sms.n_intact != _intact_bonds(state):
         try:
             sms = state.scratch["mass_scaling"] = BondMassScaling(model, state)
         except ValueError as exc:
