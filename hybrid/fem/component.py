@@ -316,17 +316,16 @@ class FemComponent(Component):
 
         ``rec``: the interface's contact records (``count``, ``a_body``, ``b_body``,
         ``a_point``, ``b_point0``, ``b_point1``, ``xi``, ``k_n``, ``k_t`` N/m/µm, ``a_w``,
-        ``b_w`` inverse masses).  Each record adds ``f k w``, k = k_n + k_t, to the node(s) of this
+        ``b_w`` inverse masses).  Each record adds ``f k w``, k = max(k_n, k_t), to the node(s) of this
         component it touches, ``f = 1 + sqrt(w_other / w_self)`` sharing the pair's stiffness
         between its sides (exact against a fixed body), segment ends weighted by ``1 - xi``
         and ``xi``; springs on one node add up; the bound is the largest node sum.
         """
         if not rec.get("count"):
             return 0.0
-        # k_n + k_t: twice what an isotropic bond needs (k_n n n^T + k_t t t^T has the
-        # eigenvalues k_n and k_t), kept so that the shipped results keep their steps; the
-        # assembled estimate (dt_estimate = "lanczos") does not read it for bonds
-        k = rec["k_n"] + rec["k_t"]
+        # the normal and tangential springs act in orthogonal directions: the larger bounds
+        # the pair (k_n n n^T + k_t t t^T has the eigenvalues k_n and k_t)
+        k = np.maximum(rec["k_n"], rec["k_t"])
         pts, vals = [], []
         for side in ("a", "b"):
             mine = np.isin(rec[f"{side}_body"], self.body_index)
