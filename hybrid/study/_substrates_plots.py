@@ -102,7 +102,7 @@ def plot_profiles(profiles, path):
     b.set_title(f"nodes within {UNDER} µm of the grain in x", fontsize=9)
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
-        ax.axvline(0.0, color="0.6", lw=0.6) if ax is a else ax.axvline(0.0, color="0.6", lw=0.6)
+        ax.axvline(0.0, color="0.6", lw=0.6)
     a.legend(fontsize=8)
     fig.suptitle("Stress under the ploughing grain, averaged over the frames of full-speed sliding",
                  fontsize=11)
