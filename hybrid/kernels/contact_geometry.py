@@ -138,8 +138,10 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
     t (1 within 20 degrees, 0 beyond 40): a corner node of a square on a floor gets half a
     spacing.  A tip, both of whose halves turn away, counts their projections on t (times
     (1 - w1)(1 - w2)), so that it still pushes.  Lengths are clipped at the ends of the
-    contact face where the other boundary turns by more than 30 degrees (so that a face of
-    length L carries exactly L whatever the two spacings).
+    contact face where the other boundary turns away (a convex corner) by more than 30
+    degrees (so that a face of length L carries exactly L whatever the two spacings); a
+    reflex corner does not end the face: a point beyond it is in contact with the vertex
+    (``group_geometry``), whose unclipped tributary then continues the face's.
 
     ``clip`` False: no face-end clipping (a vertex contact has no face).
 
@@ -155,14 +157,17 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
         pm = seg[sp_m, 0]
         ex = min_image(x[a, 0] - x[pm, 0], period)
         ey = x[a, 1] - x[pm, 1]
-        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
+        # only a convex end (the boundary, counter-clockwise, turns left at a): at a reflex
+        # one the neighbouring face carries on, and an unclipped tributary there is the one
+        # of the vertex contact beyond it (continuous energy across the two)
+        if ex * ty - ey * tx > 0.0 and _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             lo_lim = -xi * lseg
     sn_m = seg_of_a[b] if clip else -1
     if sn_m >= 0:
         qm = seg[sn_m, 1]
         ex = min_image(x[qm, 0] - x[b, 0], period)
         ey = x[qm, 1] - x[b, 1]
-        if _turns(ex * tx + ey * ty, ex * ex + ey * ey):
+        if tx * ey - ty * ex > 0.0 and _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             hi_lim = (1.0 - xi) * lseg
     for k in range(7):
         out[k] = 0.0

@@ -73,14 +73,15 @@ def test_contact_force_is_gradient_of_stored_energy(tip, turn):
     assert worst < 1e-6 * scale, (worst, scale)
 
 
-def _notch_scene(opening_deg=75.0, depth=2.0):
+def _notch_scene(opening_deg=75.0, depth=2.0, tip_deg=12.0):
     """A fixed block with a V-notch (opening ``opening_deg``, reflex vertex at (5, 0)) and a
-    small triangle above it, apex down, to be moved into the block near the vertex."""
+    small triangle above it, apex down (half-angle ``tip_deg``), to be moved into the block
+    near the vertex."""
     w = depth * np.tan(np.radians(opening_deg / 2))
     block = [[0.0, -3.0], [10.0, -3.0], [10.0, depth], [5.0 + w, depth], [5.0, 0.0], [5.0 - w, depth],
              [0.0, depth]]
-    h = 0.6
-    tri = [[5.0, 3.0], [5.0 + h * np.tan(np.radians(12.0)), 3.0 + h], [5.0 - h * np.tan(np.radians(12.0)), 3.0 + h]]
+    h = 0.6 / np.tan(np.radians(max(tip_deg, 45.0))) * np.tan(np.radians(45.0))
+    tri = [[5.0, 3.0], [5.0 + h * np.tan(np.radians(tip_deg)), 3.0 + h], [5.0 - h * np.tan(np.radians(tip_deg)), 3.0 + h]]
     case = rigid_case(
         bodies=[{"name": "block", "group": "wall", "polygon": block, "node_spacing": 0.5, "fixed": True},
                 {"name": "tri", "group": "debris", "polygon": tri, "node_spacing": 0.1}],
@@ -111,3 +112,57 @@ def test_contact_inside_a_reflex_vertex_is_a_vertex_contact(phi):
     assert e0 > 0.0
     worst, scale = _gradient_error(sc, x0, f)
     assert worst < 1e-6 * scale, (worst, scale)
+
+
+
+def test_stored_energy_is_continuous_from_face_to_reflex_vertex_contact():
+    """A point that moves round a reflex vertex at a fixed distance inside the body passes
+    from a face contact to the vertex contact and on to the other face: its gap is
+    continuous there, and so must be its tributary length and stored energy.  A face that
+    ended at a reflex corner (clipped as at a convex one) gave the point on it a tributary
+    cut to the half before the vertex at the face's end, and the vertex contact beyond it
+    both halves: a jump of 2x in one step, energy made from nothing (a grain corner in a
+    debris' notch at the p_n = 100 MPa point of the stability grid).  Here the point is the
+    middle node of a small plate whose face runs along the notch's left face, past the
+    vertex."""
+    opening = 110.0
+    depth = 0.5
+    w = depth * np.tan(np.radians(opening / 2))
+    block = [[0.0, -3.0], [10.0, -3.0], [10.0, depth], [5.0 + w, depth], [5.0, 0.0], [5.0 - w, depth],
+             [0.0, depth]]
+    a = np.radians(90.0 - opening / 2)
+    t = np.array([np.cos(a), -np.sin(a)])  # down the left face, towards the vertex and past it
+    n = np.array([np.sin(a), np.cos(a)])  # out of the left face
+    p0 = np.array([5.0, 1.0])
+    plate = [p0 - 0.1 * t, p0 + 0.1 * t, p0 + 0.1 * t + 0.1 * n, p0 - 0.1 * t + 0.1 * n]
+    sc = hybrid.build_scene(rigid_case(
+        bodies=[{"name": "block", "group": "wall", "polygon": block, "node_spacing": 0.5, "fixed": True},
+                {"name": "plate", "group": "debris", "polygon": np.array(plate).tolist(),
+                 "node_spacing": 0.1}],
+        contacts=[mc("debris", "wall", k_n=1e6, mu=0.0)]))
+    st = sc.state.iface
+    iface = sc.model.interface
+    plate_pts = iface.pt_body == 1
+    mid = int(np.flatnonzero(plate_pts)[np.argmin(np.linalg.norm(st["x"][plate_pts] - p0, axis=1))])
+    assert np.linalg.norm(st["x"][mid] - p0) < 1e-12
+    x_start = st["x"].copy()
+    d = 0.02
+    energies, lengths, vertex = [], [], []
+    for phi in np.linspace(-175.0, -5.0, 341):  # 0.5 degree, 1.7e-4 um of arc a sample
+        target = np.array([5.0, 0.0]) + d * np.array([np.cos(np.radians(phi)), np.sin(np.radians(phi))])
+        x = x_start.copy()
+        x[plate_pts] += target - x[mid]
+        st["x"][:] = x
+        iface.rebuild(st)
+        e, _ = _energy_and_force(sc, x)
+        g = np.flatnonzero(st["grp_pt"] == mid)
+        energies.append(e)
+        lengths.append(float(st["grp_len"][g[0]]))
+        vertex.append(bool(st["grp_vtx"][g[0]]))
+    energies = np.array(energies)
+    vertex = np.array(vertex)
+    assert vertex.any() and not vertex.all()  # the path crosses face -> vertex -> face
+    assert min(lengths) > 0.0
+    assert np.abs(np.diff(lengths)).max() < 0.02 * max(lengths)
+    jumps = np.abs(np.diff(energies))
+    assert jumps.max() < 0.02 * energies.max(), (jumps.max(), energies.max())
