@@ -134,7 +134,8 @@ def test_case_full_normalised():
     assert lid["velocity"] == (1.0, 0.0) and lid["angular_velocity"] == 0.01
     assert grain["shape"] == {"kind": "disc", "center": [100.0, 10.0], "radius": 2.5,
                               "sides": 64}
-    assert grain["options"] == {"support_nodes": 9, "gauss_points": 1, "coarsening": 2.0,
+    assert grain["options"] == {"support_nodes": 9, "gauss_points": 1, "boundary_gauss_points": 3,
+                                "coarsening": 2.0,
                                 "integration_correction": True, "table_dtype": "float64",
                                 "min_node_mass": 0.0}
     assert base["element"] == "Q1" and base["shape"]["bounds"] == [0.0, -10.0, 200.0, 0.0]

@@ -28,8 +28,9 @@ def _hybrid(*args, cwd=ROOT):
 
 def _every_kind(tmp_path, duration=0.03, name="case.toml", **run):
     """FEM base + two meshfree grains bonded to it and to each other + a rigid debris, with
-    wear: the debris breaks bonds, the pulled grain and its neighbour are ejected (frames 20
-    and 23), contacts are saved: every component, history and probe a checkpoint carries."""
+    wear: the debris breaks bonds and the pulled grain is ejected (frame 23; with one Gauss
+    point in the boundary triangles its neighbour went too), contacts are saved: every
+    component, history and probe a checkpoint carries."""
     c = deformable_case(duration=duration)
     c["run"].update({"output_interval": 0.001, "checkpoint_interval": 0.004}, **run)
     c["wear"] = {"group": "grains", "eject_distance": 0.03}
@@ -47,7 +48,7 @@ def reference(tmp_path_factory):
     r = _hybrid("run", case, "-o", str(d / "ref.h5"), "-q")
     assert r.returncode == 0, r.stderr
     with h5py.File(d / "ref.h5", "r") as f:
-        assert f["wear/ejected"][-1] == 2  # grains ejected ...
+        assert f["wear/ejected"][-1] == 1  # a grain ejected ...
         assert f["stats"].attrs["completed"]
     return d / "ref.h5"
 

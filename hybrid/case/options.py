@@ -18,6 +18,7 @@ __all__ = ["MESHFREE_DEFAULTS", "FEM_DEFAULTS", "body_options"]
 MESHFREE_DEFAULTS = {
     "support_nodes": 8,  # N_s: support radius = distance to the N_s-th nearest node
     "gauss_points": 1,  # per triangle of the background triangulation: 1, 3 or 6
+    "boundary_gauss_points": 3,  # per triangle with a contour node: 1, 3 or 6
     "coarsening": 1.0,  # largest interior spacing / node_spacing (1: uniform)
     "integration_correction": True,  # variationally consistent gradient correction
     "table_dtype": "float64",  # storage of grad phi at Gauss points: "float64" | "float32"
@@ -34,9 +35,14 @@ def _meshfree(w, t):
     gauss = get_int(w, t, "gauss_points", d["gauss_points"])
     if gauss not in (1, 3, 6):
         w.fail("must be 1, 3 or 6 (Gauss points per triangle)", "gauss_points", t["gauss_points"])
+    bgauss = get_int(w, t, "boundary_gauss_points", max(gauss, d["boundary_gauss_points"]))
+    if bgauss not in (1, 3, 6):
+        w.fail("must be 1, 3 or 6 (Gauss points per triangle with a contour node)", "boundary_gauss_points",
+               t["boundary_gauss_points"])
     return {
         "support_nodes": get_int(w, t, "support_nodes", d["support_nodes"], lo=3, hi=60),
         "gauss_points": gauss,
+        "boundary_gauss_points": bgauss,
         "coarsening": get_real(w, t, "coarsening", d["coarsening"], ge=1.0, le=10.0),
         "integration_correction": get_bool(w, t, "integration_correction",
                                            d["integration_correction"]),

@@ -205,14 +205,37 @@ def triangulate(nodes, vertices, period=None):
     return idx[t].astype(np.int64), shift[t]
 
 
-def gauss_points(nodes, tri, tri_shift, n_per_triangle):
+def gauss_points(nodes, tri, tri_shift, n_per_triangle, boundary=None, n_boundary=None):
     """Gauss points and weights of the triangulation.
+
+    Parameters
+    ----------
+    n_per_triangle : int, 1, 3 or 6
+    boundary : (n,) bool, optional, the contour nodes
+    n_boundary : int, optional, the rule of the triangles with a contour node (default
+        ``n_per_triangle``)
 
     Returns
     -------
-    points : (n_g, 2) float, µm
+    points : (n_g, 2) float, µm, triangle by triangle
     weights : (n_g,) float, µm^2 (sum = body area)
     """
+    if boundary is not None and n_boundary is not None and n_boundary != n_per_triangle:
+        edge = boundary[tri].any(axis=1)
+        pts = np.empty((0, 2))
+        wts = np.empty(0)
+        parts = [gauss_points(nodes, tri[m], tri_shift[m], n) for m, n in ((~edge, n_per_triangle), (edge, n_boundary))]
+        # triangle order kept (locality of the gathers): each triangle's points in its place
+        count = np.where(edge, len(GAUSS_RULES[n_boundary][1]), len(GAUSS_RULES[n_per_triangle][1]))
+        start = np.concatenate([[0], np.cumsum(count)])
+        pts = np.empty((start[-1], 2))
+        wts = np.empty(start[-1])
+        for m, (p, w_) in zip((~edge, edge), parts):
+            k = len(GAUSS_RULES[n_boundary if m is edge else n_per_triangle][1])
+            idx = (start[:-1][m][:, None] + np.arange(k)[None, :]).ravel()
+            pts[idx] = p
+            wts[idx] = w_
+        return np.ascontiguousarray(pts), np.ascontiguousarray(wts)
     bary, w = GAUSS_RULES[n_per_triangle]
     px = nodes[tri, 0] + tri_shift
     py = nodes[tri, 1]

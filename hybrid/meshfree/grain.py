@@ -64,7 +64,10 @@ def grain_tables(shape, spacing, options, period=None):
     b_x = np.ascontiguousarray(nodes[bpoint])
 
     tri, tri_shift = triangulate(nodes, verts, period)
-    gp_x, gp_w = gauss_points(nodes, tri, tri_shift, options["gauss_points"])
+    on_contour = np.zeros(len(nodes), bool)
+    on_contour[bpoint] = True
+    gp_x, gp_w = gauss_points(nodes, tri, tri_shift, options["gauss_points"], on_contour,
+                              options["boundary_gauss_points"])
     radius = support_radii(nodes, options["support_nodes"], period)
     try:
         gp_ptr, gp_nbr, gp_dx, gp_phi, gp_dphi = mls_tables(gp_x, nodes, radius, period)
