@@ -25,13 +25,6 @@ def wear_result(tmp_path_factory):
     path = tmp_path_factory.mktemp("report") / "w.h5"
     case = deformable_case("P1")
     case["wear"] = {"group": "grains"}
-    # this file is read by the report, not judged on its energy: with the packages of
-    # 2026-12-18 (it passed with earlier ones: a chaotic run) the run
-    # meets the contact-geometry defect of issue 13 (a grain corner's tributary length jumps
-    # from ~0.003 to 0.125 µm when its closest segment passes the other grain's corner,
-    # steps 1221, 1385, 1450: +0.45, +0.75, +1.0 µJ/m) and the guard's 5 % would stop it at
-    # t = 0.02 µs; docs/studies/stability.md has the reproducers
-    case["run"]["max_energy_error"] = 0.5
     hybrid.run(case, out=path)
     return path
 
