@@ -184,8 +184,6 @@ def test_stability_tables_and_figures(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="E_100 (penetration 0.9 h) and p_n_100 (energy jumps) fail "
-                   "from the contact geometry, docs/studies/stability.md 'Failures'; remove once fixed")
 def test_stability_quick_study(tmp_path):
     """``hybrid study stability --quick`` (3 CPU-minutes): the tables and figures are
     written, the estimate is safe at the bisected corner, and every grid point passes."""
