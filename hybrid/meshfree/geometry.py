@@ -222,17 +222,14 @@ def gauss_points(nodes, tri, tri_shift, n_per_triangle, boundary=None, n_boundar
     """
     if boundary is not None and n_boundary is not None and n_boundary != n_per_triangle:
         edge = boundary[tri].any(axis=1)
-        pts = np.empty((0, 2))
-        wts = np.empty(0)
-        parts = [gauss_points(nodes, tri[m], tri_shift[m], n) for m, n in ((~edge, n_per_triangle), (edge, n_boundary))]
-        # triangle order kept (locality of the gathers): each triangle's points in its place
         count = np.where(edge, len(GAUSS_RULES[n_boundary][1]), len(GAUSS_RULES[n_per_triangle][1]))
         start = np.concatenate([[0], np.cumsum(count)])
         pts = np.empty((start[-1], 2))
         wts = np.empty(start[-1])
-        for m, (p, w_) in zip((~edge, edge), parts):
-            k = len(GAUSS_RULES[n_boundary if m is edge else n_per_triangle][1])
-            idx = (start[:-1][m][:, None] + np.arange(k)[None, :]).ravel()
+        # each triangle's points in its place (the triangle order is kept: locality of the gathers)
+        for sel, n in ((~edge, n_per_triangle), (edge, n_boundary)):
+            p, w_ = gauss_points(nodes, tri[sel], tri_shift[sel], n)
+            idx = (start[:-1][sel][:, None] + np.arange(len(GAUSS_RULES[n][1]))[None, :]).ravel()
             pts[idx] = p
             wts[idx] = w_
         return np.ascontiguousarray(pts), np.ascontiguousarray(wts)
