@@ -63,8 +63,8 @@ def plot_work_precision(rows, path, checks=()):
             ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1)
         if ref is not None and ref["wall_time_s"] > 0:
             ax.axvline(ref["wall_time_s"], color="k", ls="--", lw=0.8)
-            ax.text(ref["wall_time_s"], 0.98, "reference (P2, h/2) ", transform=ax.get_xaxis_transform(),
-                    fontsize=8, va="top", ha="right")
+            ax.text(ref["wall_time_s"], 0.02, " wall time of the reference (P2, h/2)", transform=ax.get_xaxis_transform(),
+                    fontsize=8, va="bottom", ha="right", rotation=90)
         ax.set_xlabel("run time (s): filled = wall, open = CPU")
         ax.set_ylabel(key.replace("_", " "))
         ax.set_title(title, fontsize=9)
