@@ -7,6 +7,10 @@
 
 __version__ = "0.1.0"
 
+from ._kernel_cache import configure as _configure_kernel_cache  # noqa: E402
+
+_configure_kernel_cache()  # before any kernel is compiled: a cache per version of their sources
+
 from .case import Case, load_case  # noqa: E402
 from .errors import CaseError  # noqa: E402
 
