@@ -13,6 +13,7 @@ with numba: any change of any of them starts a fresh cache.  ``<root>`` is
 
 import hashlib
 import os
+import sys
 
 __all__ = ["kernel_source_hash", "configure"]
 
@@ -41,18 +42,25 @@ def kernel_source_hash(root=PACKAGE):
 
 
 def configure(root=PACKAGE):
-    """Set ``numba.config.CACHE_DIR`` to the folder of this version of the kernels.
+    """Point numba's cache at the folder of this version of the kernels.
+
+    Sets ``NUMBA_CACHE_DIR`` (read by numba when it is imported, and inherited by worker
+    processes, whose own ``import hybrid`` keeps it), and ``numba.config.CACHE_DIR`` if numba
+    is already imported. numba itself is not imported here: a worker process sets its thread
+    count in the environment after ``import hybrid`` and before numba starts.
 
     Returns the folder, or None when it could not be made (numba's default is then kept).
     """
-    import numba
-
+    name = "kernels-" + kernel_source_hash(root)
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "hybrid")
-    path = os.path.join(base, "kernels-" + kernel_source_hash(root))
+    path = base if os.path.basename(os.path.normpath(base)) == name else os.path.join(base, name)
     try:
         os.makedirs(path, exist_ok=True)
     except OSError:
         return None
-    numba.config.CACHE_DIR = path
+    os.environ["NUMBA_CACHE_DIR"] = path
+    config = sys.modules.get("numba.core.config")
+    if config is not None:
+        config.CACHE_DIR = path
     return path

@@ -42,5 +42,20 @@ def test_import_points_numba_at_the_folder_of_these_sources(tmp_path, monkeypatc
         path = configure(_tree(tmp_path))
         assert path == os.path.join(str(tmp_path / "mine"), "kernels-" + kernel_source_hash(_tree(tmp_path)))
         assert os.path.isdir(path) and numba.config.CACHE_DIR == path
+        assert os.environ["NUMBA_CACHE_DIR"] == path
+        # a worker process inherits the variable: its own import keeps the folder, not nested
+        assert configure(_tree(tmp_path)) == path
     finally:
         numba.config.CACHE_DIR = old
+
+
+def test_import_hybrid_does_not_import_numba():
+    """A sweep's worker sets NUMBA_NUM_THREADS after ``import hybrid``: numba must start
+    later (it refuses another thread count once its pool is up)."""
+    import subprocess
+    import sys
+
+    code = "import sys, hybrid; print('numba' in sys.modules)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "False"
