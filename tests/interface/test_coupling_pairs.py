@@ -132,13 +132,17 @@ def _convergence_params():
 @pytest.mark.slow
 @pytest.mark.parametrize("pair,law", _convergence_params())
 def test_coupling_energy_balance_converges_with_dt(pair, law):
-    """The balance error falls as dt_safety shrinks (0.1, 0.05, 0.025): at least in
-    proportion to dt from the coarsest to the finest step (the middle value may be lower than
-    both where two error terms of opposite sign cancel: a rigid-meshfree fatigue cycle gives
-    2.4e-5, 4.6e-7, 1.6e-6, 2.7e-7 at 0.1, 0.05, 0.025, 0.0125), or is at round-off."""
-    errs = [abs(_cycle(_case(pair, law, dt_safety=s))[1].balance()[2]) for s in (0.1, 0.05, 0.025)]
+    """The balance error falls as dt_safety shrinks (0.1 ... 0.0125): at least in
+    proportion to dt from the coarsest to the finest step (the values between may be lower
+    than both where two error terms of opposite sign cancel, or sit on a pre-asymptotic
+    plateau: a rigid-meshfree fatigue cycle gives 7.4e-6, 6.5e-6, 2.1e-6, 2.1e-7, 2.7e-8 at
+    0.1, 0.05, 0.025, 0.0125, 0.00625 with 3 Gauss points in the grain's boundary
+    triangles, 2.4e-5, 4.6e-7, 1.6e-6, 2.7e-7 at 0.1 ... 0.0125 with one), or is at
+    round-off."""
+    steps = (0.1, 0.05, 0.025, 0.0125)
+    errs = [abs(_cycle(_case(pair, law, dt_safety=s))[1].balance()[2]) for s in steps]
     print(pair, law, errs)
-    assert errs[2] < 1e-6 or errs[2] < errs[0] / 4.0, errs
+    assert errs[-1] < 1e-6 or errs[-1] < errs[0] * steps[-1] / steps[0], errs
 
 
 # ----------------------------------------------------------------------------------------
