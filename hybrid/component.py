@@ -138,6 +138,12 @@ class Component(ABC):
         """Largest mass-proportional damping rate (1/µs) of its materials."""
         return 0.0
 
+    def bulk_omega2_change(self, st):
+        """Bound (1/µs^2) on how much the bulk's ``omega2_bulk`` has grown at the state's
+        deformation (the tangent of a hyperelastic material under large strain,
+        `hybrid.kernels.tangent`); 0 for materials whose stiffness does not change."""
+        return 0.0
+
     # --- the assembled linearised operator (hybrid/spectrum.py) -----------------------
     #: state keys of its DOF velocity and DOF force arrays (the same shape): the operator
     #: moves its boundary points through `boundary_kinematics` with trial velocities in

@@ -62,7 +62,7 @@ def _estimate(model, state):
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
-        bulk, cont = model.omega2_bulk[ci], c.omega2_contact(cs, rec)
+        bulk, cont = model.omega2_bulk[ci] + c.bulk_omega2_change(cs), c.omega2_contact(cs, rec)
         if bulk + cont > best[0]:
             best = (bulk + cont, ci, cont)
         w2 = max(w2, bulk + cont)
@@ -165,19 +165,22 @@ def _estimate_assembled(model, state, rec):
     w2_bonded, coupled, where = _bonded_part(model, state)
     lim = np.full(5, -1, np.int64)
     mc = _select(rec, ~state.iface["grp_skip"]) if rec["count"] else rec
-    best = (-1.0, -1, 0.0)  # (total, component, its Mohr-Coulomb part)
+    best = (-1.0, -1, 0.0, 0.0)  # (total, component, its Mohr-Coulomb part, its stiffening)
     rate = 0.0
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
         b = c.omega2_contact(cs, mc)
-        total = b + (w2_bonded if coupled[ci] else 0.0)
+        g = c.bulk_omega2_change(cs)  # the tangent at large strain, added (Weyl)
+        total = b + g + (w2_bonded if coupled[ci] else 0.0)
         if total > best[0]:
-            best = (total, ci, b)
+            best = (total, ci, b, g)
         rate = max(rate, c.damping_rate())
-    w2, ci, b = best
+    w2, ci, b, g = best
     if w2 <= 0.0:
         lim[0] = 4 if rate > 0.0 else 0
         return (2.0 / rate if rate > 0.0 else np.inf), lim
-    if b < w2 - b:
+    if g > w2 - g:
+        lim[0], lim[1] = 1, ci  # the stiffened bulk
+    elif b < w2 - b:
         lim[0] = where[0]
         lim[1] = where[1] if where[1] >= 0 else ci
         lim[2] = where[2]
@@ -216,7 +219,8 @@ def _stiffest_record(model, ci, rec):
 def critical_dt(model, state):
     """Critical step (µs) of the current configuration.
 
-    omega^2 <= max over components of (bulk omega^2 + contact omega^2); with a damping ratio
+    omega^2 <= max over components of (bulk omega^2 + its growth at large strain + contact
+    omega^2); with a damping ratio
     zeta the bound is (2 / omega) (sqrt(1 + zeta^2) - zeta), zeta the largest contact damping
     ratio plus the mass-proportional rate c / (2 omega).
     """

@@ -157,6 +157,7 @@ class FemComponent(Component):
                 "mu": np.concatenate(grp["mu"]), "lam": np.concatenate(grp["lam"]),
             })
         self._nh_groups = [g for g in self.groups if g["nonlinear"]]
+        self._gram_eig = None  # largest eigenvalue of M^-1 G of the neo-Hookean elements, on first use
         self.facets = np.vstack(facets) if facets else np.zeros((0, 3), np.int64)
         self._boundary_view(info)
         #: the load dicts on its bodies; reaction row k of the state is ``loads[k]``
@@ -355,6 +356,29 @@ class FemComponent(Component):
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs)."""
         return float(self.node_damping.max()) if self.n_nodes else 0.0
+
+    def bulk_omega2_change(self, st):
+        """Bound (1/µs^2) on the growth of the bulk's largest eigenvalue at the state's
+        deformation: the largest change of the neo-Hookean tangent over its quadrature points
+        times the largest eigenvalue of M^-1 G, G the gradient Gram matrix of the neo-Hookean
+        elements (`hybrid.kernels.tangent`); 0 without neo-Hookean bodies or at F = 1."""
+        d = 0.0
+        for g in self._nh_groups:
+            d = max(d, kf.fem_neo_hookean_tangent_change(g["nodes"], g["dNdX"], g["mu"], g["lam"],
+                                                         st["node_x"], self.node_X))
+        if d == 0.0:
+            return 0.0
+        if self._gram_eig is None:
+            rows, cols, vals = [], [], []
+            for g in self._nh_groups:
+                nodes = g["nodes"]
+                vals.append(np.einsum("eq,eqad,eqbd->eab", g["w"], g["dNdX"], g["dNdX"]).ravel())
+                rows.append(np.repeat(nodes, nodes.shape[1], axis=1).ravel())
+                cols.append(np.tile(nodes, (1, nodes.shape[1])).ravel())
+            L = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                              shape=(self.n_nodes, self.n_nodes))
+            self._gram_eig = _largest_eig(L, self.node_mass)
+        return d * self._gram_eig
 
     # ----------------------------------------------------------------- the guard
     node_keys = ("node_x", "node_v", "node_f")

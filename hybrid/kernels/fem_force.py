@@ -7,10 +7,12 @@ internal unit (1e-6 kg/m per unit thickness), forces N/m.
 import numpy as np
 from numba import njit, prange
 
+from hybrid.kernels.tangent import neo_hookean_tangent_change
+
 __all__ = [
     "fem_sym_forces", "fem_bsr_forces_parallel", "fem_sym_energy",
     "fem_bsr_energy",
-    "fem_neo_hookean_forces", "fem_neo_hookean_energy", "fem_gauss_stress",
+    "fem_neo_hookean_forces", "fem_neo_hookean_energy", "fem_neo_hookean_tangent_change", "fem_gauss_stress",
 ]
 
 # No fastmath flags (docs/physics.md, 2.1 "Determinism: threads and floating point"):
@@ -245,6 +247,21 @@ def fem_neo_hookean_forces(elem_nodes, dNdX, w, mu, lam, x, X, f, flags):
                 j = elem_nodes[e, a]
                 f[j, 0] -= wq * (p00 * gx + p01 * gy)
                 f[j, 1] -= wq * (p10 * gx + p11 * gy)
+
+
+@njit(cache=True)
+def fem_neo_hookean_tangent_change(elem_nodes, dNdX, mu, lam, x, X):
+    """The largest `hybrid.kernels.tangent.neo_hookean_tangent_change` (MPa) over the
+    quadrature points of the neo-Hookean elements (points with J <= 0 left out)."""
+    ne, nq = dNdX.shape[0], dNdX.shape[1]
+    d = 0.0
+    for e in range(ne):
+        for q in range(nq):
+            f00, f01, f10, f11 = _deformation(e, q, elem_nodes, dNdX, x, X)
+            r = neo_hookean_tangent_change(lam[e], mu[e], f00, f01, f10, f11)
+            if r < np.inf:  # J <= 0 is the guard's (the force kernel flags it)
+                d = max(d, r)
+    return d
 
 
 @njit(cache=True)

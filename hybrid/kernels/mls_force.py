@@ -15,11 +15,14 @@ import numpy as np
 from numba import njit, prange
 
 from hybrid.kernels.tables import table_integral, table_value
+from hybrid.kernels.tangent import neo_hookean_tangent_change
 
 __all__ = [
     "mls_internal_forces",
     "mls_internal_forces_parallel",
     "mls_elastic_energy",
+    "mls_tangent_change",
+    "mls_gradient_gram",
     "mls_gravity_damping_forces",
     "mls_gather",
     "mls_gather_parallel",
@@ -145,6 +148,53 @@ def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mo
     for b in prange(nb):
         cnt[b] = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
     bad[0] = cnt.sum()
+
+
+@njit(cache=True, parallel=True)
+def mls_tangent_change(body_gp, gp_ptr, gp_nbr, gp_dphi, body_model, body_lam, body_mu, skip, u, out):
+    """Per body, the largest `hybrid.kernels.tangent.neo_hookean_tangent_change` (MPa) over
+    its Gauss points at displacement u: out (n_bodies,), 0 for linear-elastic bodies and
+    for those with ``skip`` (ejected grains); a Gauss point with J <= 0 is left out (the
+    force kernel flags it for the guard).  Bodies in parallel, each body's maximum in one
+    thread (the result does not depend on the threads)."""
+    for b in prange(body_gp.shape[0] - 1):
+        d = 0.0
+        if body_model[b] == 0 and not skip[b]:
+            lam = body_lam[b]
+            mu = body_mu[b]
+            for g in range(body_gp[b], body_gp[b + 1]):
+                f00 = 1.0
+                f01 = 0.0
+                f10 = 0.0
+                f11 = 1.0
+                for k in range(gp_ptr[g], gp_ptr[g + 1]):
+                    j = gp_nbr[k]
+                    dx = np.float64(gp_dphi[k, 0])
+                    dy = np.float64(gp_dphi[k, 1])
+                    f00 += u[j, 0] * dx
+                    f01 += u[j, 0] * dy
+                    f10 += u[j, 1] * dx
+                    f11 += u[j, 1] * dy
+                r = neo_hookean_tangent_change(lam, mu, f00, f01, f10, f11)
+                if r < np.inf:
+                    d = max(d, r)
+        out[b] = d
+
+
+@njit(cache=True)
+def mls_gradient_gram(gp_ptr, gp_nbr, gp_dphi, gp_w, x, y):
+    """``y += L x``, ``L = sum_g w_g grad phi grad phi^T`` the gradient Gram matrix of the
+    Gauss points (scalar field x per node; the vector form is ``L (x) 1``)."""
+    for g in range(gp_ptr.shape[0] - 1):
+        gx = 0.0
+        gy = 0.0
+        for k in range(gp_ptr[g], gp_ptr[g + 1]):
+            xj = x[gp_nbr[k]]
+            gx += xj * np.float64(gp_dphi[k, 0])
+            gy += xj * np.float64(gp_dphi[k, 1])
+        w = gp_w[g]
+        for k in range(gp_ptr[g], gp_ptr[g + 1]):
+            y[gp_nbr[k]] += w * (gx * np.float64(gp_dphi[k, 0]) + gy * np.float64(gp_dphi[k, 1]))
 
 
 @njit(cache=True)

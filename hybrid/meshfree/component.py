@@ -15,6 +15,7 @@ from hybrid.kernels.mls_force import (
     mls_imposed_reactions,
     mls_internal_forces,
     mls_internal_forces_parallel,
+    mls_tangent_change,
     mls_kick,
     mls_kick_parallel,
     mls_pressure,
@@ -87,6 +88,7 @@ class MeshfreeComponent(Component):
         self = cls()
         self.point_offset = int(point_offset)
         self.parallel = int(threads) > 1 and len(bodies) > 1
+        self._gram_eig = None  # gram_eigenvalue(), on first use
         self.period = case_run["periodic_x"]
         g = case_run["gravity"]
         self.gravity = np.array([acceleration_to_internal(g[0]), acceleration_to_internal(g[1])])
@@ -388,6 +390,29 @@ class MeshfreeComponent(Component):
     def damping_rate(self):
         """Largest mass-proportional damping rate (1/µs)."""
         return float(self.body_damp.max()) if len(self.body_damp) else 0.0
+
+    def bulk_omega2_change(self, st):
+        """Bound (1/µs^2) on the growth of the bulk's largest eigenvalue at the state's
+        deformation: the largest change of the neo-Hookean tangent over the Gauss points of
+        the grains not ejected, times the largest eigenvalue of M^-1 G, G their gradient
+        Gram matrix (`hybrid.kernels.tangent`); 0 at the reference state."""
+        if not np.any(self.body_model == 0):
+            return 0.0
+        out = np.empty(len(self.body_index))
+        mls_tangent_change(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.body_model,
+                           self.body_lam, self.body_mu, st["body_ejected"], st["node_u"], out)
+        d = float(out.max()) if len(out) else 0.0
+        return d * self.gram_eigenvalue() if d > 0.0 else 0.0
+
+    def gram_eigenvalue(self):
+        """Largest eigenvalue of M^-1 G (1/(µs^2 MPa)) over the neo-Hookean grains, G the
+        gradient Gram matrix of their Gauss points (`hybrid.meshfree.stability`); computed
+        on first use and kept (it depends on the model only)."""
+        if self._gram_eig is None:
+            from hybrid.meshfree.stability import gram_eigenvalue
+
+            self._gram_eig = gram_eigenvalue(self)
+        return self._gram_eig
 
     def load_reactions(self, st, t):
         """(n_loads, 2) float, N/m: the force each of its loads exerts on its body (at the

@@ -4,7 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-__all__ = ["largest_eigenvalue", "contact_bound", "point_stiffness", "linear_stiffness"]
+__all__ = ["largest_eigenvalue", "gram_eigenvalue", "contact_bound", "point_stiffness", "linear_stiffness"]
 
 
 def largest_eigenvalue(comp, tol=1e-10):
@@ -29,6 +29,34 @@ def largest_eigenvalue(comp, tol=1e-10):
     if n <= 600:
         K = np.column_stack([mv(e) for e in np.eye(n)])
         return float(np.linalg.eigvalsh(0.5 * (K + K.T))[-1])
+    op = LinearOperator((n, n), matvec=mv, dtype=np.float64)
+    v0 = np.random.default_rng(0).standard_normal(n)
+    return float(eigsh(op, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
+
+
+def gram_eigenvalue(comp, tol=1e-10):
+    """Largest eigenvalue of M^-1 G (1/(µs^2 MPa)) over the neo-Hookean grains, G = sum_g w_g
+    grad phi grad phi^T the gradient Gram matrix of their Gauss points: the bulk eigenvalue of
+    a material whose tangent is the identity, which scales the change of the neo-Hookean
+    tangent at large strain into the step estimate (`hybrid.kernels.tangent`).  The vector
+    form ``G (x) 1`` has the same eigenvalues as the scalar one; Lanczos as above.
+    """
+    from hybrid.kernels.mls_force import mls_gradient_gram
+
+    nh = np.repeat(comp.body_model == 0, np.diff(comp.body_node))
+    n = int(comp.n_nodes)
+    if n == 0 or not nh.any():
+        return 0.0
+    s = np.where(nh, np.sqrt(comp.node_inv_mass), 0.0)
+
+    def mv(x):
+        y = np.zeros(n)
+        mls_gradient_gram(comp.gp_ptr, comp.gp_nbr, comp.gp_dphi, comp.gp_w, s * np.ravel(x), y)
+        return s * y
+
+    if n <= 300:
+        L = np.column_stack([mv(e) for e in np.eye(n)])
+        return float(np.linalg.eigvalsh(0.5 * (L + L.T))[-1])
     op = LinearOperator((n, n), matvec=mv, dtype=np.float64)
     v0 = np.random.default_rng(0).standard_normal(n)
     return float(eigsh(op, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
