@@ -68,13 +68,10 @@ def _cluster(args):
     """(scheduler address or None, cluster or None, workers for run_points)."""
     if args.scheduler or args.workers == 0:
         return args.scheduler, None, args.workers
-    from dask.distributed import LocalCluster
-
-    from ..sweep.points import THREAD_ENV
+    from ..sweep.points import local_cluster
 
     n = args.workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env={k: "1" for k in THREAD_ENV}, silence_logs=40)
+    cluster = local_cluster(n, 1, dashboard=None)
     return cluster.scheduler_address, cluster, None
 
 

@@ -9,9 +9,9 @@ are light (``hybrid --help`` reads them); dask, numpy and h5py are imported wher
 
 from .fit import fit_power_law, fit_summary
 from .names import point_name
-from .points import run_points
+from .points import local_cluster, run_points
 from .spec import Sweep, load_sweep, run_sweep, summarize_sweep
 from .summary import point_summary
 
-__all__ = ["run_points", "point_summary", "point_name", "Sweep", "load_sweep", "run_sweep",
+__all__ = ["run_points", "local_cluster", "point_summary", "point_name", "Sweep", "load_sweep", "run_sweep",
            "summarize_sweep", "fit_power_law", "fit_summary"]

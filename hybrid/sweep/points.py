@@ -11,7 +11,7 @@ import os
 import sys
 import time
 
-__all__ = ["run_points", "point_case", "result_state", "THREAD_ENV"]
+__all__ = ["run_points", "point_case", "result_state", "local_cluster", "THREAD_ENV", "WORKER_CONFIG"]
 
 #: environment of every worker process: numba's pool (and the BLAS pools numpy may use)
 #: sized to the worker's thread count, so that workers x threads <= cores
@@ -200,12 +200,23 @@ def _summarise(row):
     return row
 
 
-def _cluster(workers, threads):
+#: dask settings of the workers a LocalCluster starts for the runs: the statistical profiler
+#: samples the running task's stack every 10 ms, which made each run of 0.1 µs of the wear
+#: demo cost 20 % more CPU than alone (26.3-27.1 s against 22.1 s; 23.0-24.0 s without it,
+#: docs/sweeps.md "Efficiency")
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+def local_cluster(workers, threads, dashboard=":0"):
+    """A LocalCluster of ``workers`` processes of ``threads`` threads each for the runs: numba's
+    and the BLAS pools sized to ``threads``, `WORKER_CONFIG` set in every worker."""
+    import dask
     from dask.distributed import LocalCluster
 
     env = {k: str(threads) for k in THREAD_ENV}
-    return LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True,
-                        dashboard_address=":0", env=env, silence_logs=40)
+    with dask.config.set(WORKER_CONFIG):  # the nannies pass the config to their workers
+        return LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True,
+                            dashboard_address=dashboard, env=env, silence_logs=40)
 
 
 def run_points(points, folder, *, workers=None, scheduler=None, progress=True, threads_per_worker=None):
@@ -295,7 +306,7 @@ def _run_dask(jobs, workers, scheduler, threads, bar):
         n = (os.cpu_count() or 1) if workers is None else int(workers)
         if n < 1:
             raise ValueError(f"workers must be >= 0, got {workers!r}")
-        cluster = _cluster(min(n, len(jobs)) or 1, threads)
+        cluster = local_cluster(min(n, len(jobs)) or 1, threads)
         client = Client(cluster)
     else:
         client = Client(scheduler)

@@ -284,6 +284,26 @@ def test_local_cluster_two_workers(tmp_path):
         assert tomllib.loads(f.attrs["case"])["run"]["threads"] == 1
 
 
+def test_local_cluster_workers_run_without_the_profiler():
+    """The runs' workers start with WORKER_CONFIG (the profiler off, docs/sweeps.md
+    "Efficiency") and numba's pool sized to their threads."""
+    import dask
+    from dask.distributed import Client
+
+    from hybrid.sweep.points import local_cluster
+
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # the caller's is untouched
+    cluster = local_cluster(1, 1, dashboard=None)
+    try:
+        with Client(cluster) as client:
+            got = client.run(lambda: (dask.config.get("distributed.worker.profile.enabled"),
+                                      os.environ.get("NUMBA_NUM_THREADS")))
+    finally:
+        cluster.close()
+    assert list(got.values()) == [(False, "1")]
+    assert dask.config.get("distributed.worker.profile.enabled") is True
+
+
 @pytest.mark.parametrize("name,label,values,fixed", [
     ("sweep_plim.toml", "p_lim", [50.0, 100.0, 200.0, 400.0, 800.0], ("dD_f", 0.001)),
     ("sweep_dDf.toml", "dD_f", [0.0001, 0.001, 0.01, 0.05, 0.1, 0.5], ("p_lim", 800.0))])
