@@ -68,6 +68,9 @@ def plot_axes(path, grid, energy_tol, penetration_tol):
     from ._stability_grid import BASE, LABELS, UNITS
 
     keys = [k for k in BASE if any(r["role"] == f"axis:{k}" for r in grid)]
+    # a log axis needs a positive value: a grid whose every run failed before its first
+    # frame has no step to show (the row says so instead of failing the figure)
+    steps = any(_num(r[c]) > 0.0 for r in grid for c in ("dt_mean_us", "dt_critical_us"))
     fig, axs = plt.subplots(3, len(keys), figsize=(3.1 * len(keys), 8.2), squeeze=False, sharey="row")
     for j, key in enumerate(keys):
         rows = _axis_rows(grid, key)
@@ -89,7 +92,11 @@ def plot_axes(path, grid, energy_tol, penetration_tol):
         ax.plot(xs, [_num(r["dt_critical_us"]) for r in rows], "v--", color="tab:orange",
                 label="smallest critical estimate")
         ax.set_xscale("log")
-        ax.set_yscale("log")
+        if steps:
+            ax.set_yscale("log")
+        else:
+            ax.text(0.5, 0.5, "no step recorded", transform=ax.transAxes, ha="center", va="center",
+                    color="0.4")
         ax.axvline(BASE[key], color="0.5", ls=":", lw=1)
         ax.grid(True, which="major", alpha=0.3)
         ax.set_xlabel(f"{LABELS[key]} ({UNITS[key]})")

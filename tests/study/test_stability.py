@@ -183,6 +183,21 @@ def test_stability_tables_and_figures(tmp_path):
     assert all(os.path.getsize(p) > 20000 for p in paths)
 
 
+def test_stability_figures_when_every_run_failed(tmp_path):
+    """A grid whose every point failed before its first frame (no step, no energy) still
+    gives its figures, the step row saying there is none."""
+    rows = []
+    for p in grid.grid_points("quick"):
+        r = {k: math.nan for k in stability.GRID_COLUMNS}
+        r.update(p, status="failed", passed=False, criterion="run: build failed")
+        rows.append(r)
+    from hybrid.study._stability_plot import plot_all
+
+    paths = plot_all(str(tmp_path), rows, [], [], ENERGY_TOL, PENETRATION_TOL)
+    assert [os.path.basename(p) for p in paths] == ["axes.png", "points.png"]
+    assert all(os.path.getsize(p) > 10000 for p in paths)
+
+
 @pytest.mark.slow
 def test_stability_quick_study(tmp_path):
     """``hybrid study stability --quick`` (3 CPU-minutes): the tables and figures are
