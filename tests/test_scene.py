@@ -32,3 +32,24 @@ def test_scene_fem_only_imports_no_rigid_or_meshfree_code():
 def test_scene_without_cohesive_laws_has_no_bonds():
     sc = hybrid.build_scene("cases/flat_impact.toml")
     assert "bond_pt" not in sc.state.iface and not sc.model.interface.has_bonds
+
+
+def test_rebuild_of_a_blown_up_state_says_so():
+    """A scene stepped by hand past a blow-up (no guard) stops at the next rebuild with an
+    InstabilityError naming the first non-finite point, not inside the cell lists."""
+    import numpy as np
+    import pytest
+
+    import hybrid
+    from hybrid.guard import InstabilityError
+    from tests.helpers import mc, rigid_case
+
+    sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]
+    case = rigid_case(bodies=[{"name": "a", "group": "debris", "polygon": sq, "node_spacing": 0.5},
+                              {"name": "b", "group": "debris", "polygon": [[x + 2.05, y] for x, y in sq],
+                               "node_spacing": 0.5}], contacts=[mc("debris", "debris")])
+    scene = hybrid.build_scene(hybrid.load_case(case))
+    si = scene.state.iface
+    si["x"][3, 1] = np.nan
+    with pytest.raises(InstabilityError, match="non-finite boundary positions .* point 3 of body 0"):
+        scene.model.interface.rebuild(si)

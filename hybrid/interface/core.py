@@ -326,6 +326,16 @@ class Interface:
             return
         cnt = np.zeros(1, np.int64)
         x = st["x"]
+        if not np.isfinite(x).all():
+            # a state stepped past the guard (a scene stepped by hand): say so, rather than
+            # fail in the cell lists
+            from ..guard import InstabilityError
+
+            k = int(np.flatnonzero(~np.isfinite(x).all(axis=1))[0])
+            raise InstabilityError(f"non-finite boundary positions at a neighbour-list rebuild (first: "
+                                   f"point {k - int(np.flatnonzero(self.pt_body == self.pt_body[k])[0])} of "
+                                   f"body {int(self.pt_body[k])}): the state has blown up; `hybrid run` "
+                                   "and `hybrid.run` stop at the step that made it (`hybrid.guard.check_step`)")
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
         d[:, 0] = min_image(d[:, 0], self.period)
         lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
