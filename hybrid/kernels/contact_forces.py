@@ -86,7 +86,7 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         dissipation (accumulated), µJ/m
     """
     ng = grp_pt.shape[0]
-    scratch = np.empty(7)
+    scratch = np.empty(9)
     for g in range(ng):
         if grp_seg[g] >= 0 and grp_gap[g] < 0.0 and not grp_skip[g]:
             body_contact_len[pt_body[grp_pt[g]]] += grp_len[g]
@@ -224,6 +224,10 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         else:
             dt_ = Tx * tx + Ty * ty
             _couple(f, b, a, q * (Tx - dt_ * tx) / lseg, q * (Ty - dt_ * ty) / lseg)
+            # the face-end limits lo = (x_a - x_i) . t, hi = (x_b - x_i) . t where they clip
+            # (net force zero; their turn with t is in T above)
+            _couple(f, a, i, q * scratch[7] * tx, q * scratch[7] * ty)
+            _couple(f, b, i, q * scratch[8] * tx, q * scratch[8] * ty)
     energy[0] = stored
     for g in range(ng):
         body_contact_len[pt_body[grp_pt[g]]] = 0.0

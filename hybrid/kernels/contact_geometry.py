@@ -145,10 +145,13 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
 
     ``clip`` False: no face-end clipping (a vertex contact has no face).
 
-    ``out`` (7,) receives l, then the derivatives of l with respect to the vector of the
-    half before i (i -> seg_of_b[i]'s start) and after i (i -> seg_of_a[i]'s end), and with
-    respect to the tangent t.  The contact force adds -0.5 k_n pen^2 grad l, so that it is
-    the exact gradient of 0.5 k_n l pen^2 when the bodies turn.
+    ``out`` (9,) receives l, then the derivatives of l with respect to the vector of the
+    half before i (i -> seg_of_b[i]'s start) and after i (i -> seg_of_a[i]'s end), with
+    respect to the tangent t, and (out[7], out[8]) with respect to the two face-end limits
+    ``lo = (x_a - x_i) . t`` and ``hi = (x_b - x_i) . t`` where they clip (their own
+    dependence on t is in out[5:7]).  The contact force adds -0.5 k_n pen^2 grad l, so that
+    it is the exact gradient of 0.5 k_n l pen^2 when the bodies turn and when a point
+    slides along a face towards its clipped end.
     """
     lo_lim = -np.inf
     hi_lim = np.inf
@@ -169,7 +172,7 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
         ey = x[qm, 1] - x[b, 1]
         if tx * ey - ty * ex > 0.0 and _turns(ex * tx + ey * ty, ex * ex + ey * ey):
             hi_lim = (1.0 - xi) * lseg
-    for k in range(7):
+    for k in range(9):
         out[k] = 0.0
     sp = seg_of_b[i]
     sn = seg_of_a[i]
@@ -184,6 +187,31 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
         w2, d2 = _weight(c2)
     tip = (1.0 - w1) * (1.0 - w2)
     out[0] = f1 * w1 + f2 * w2 + tip * (p1 + p2)
+    # the limits' share: a full half clipped at a limit counts |limit| (times its weight), a
+    # projection clipped at it counts |limit| (times tip)
+    if lo_lim > -np.inf or hi_lim < np.inf:
+        dlo = 0.0
+        dhi = 0.0
+        for (has, s_, h0, e_x, e_y, w_) in ((sp >= 0, s1, seg_half0[sp] if sp >= 0 else 0.0, e1x, e1y, w1),
+                                          (sn >= 0, s2, seg_half0[sn] if sn >= 0 else 0.0, e2x, e2y, w2)):
+            if not has:
+                continue
+            v = s_ * h0
+            if v < lo_lim:
+                dlo += w_ * (1.0 if lo_lim > 0.0 else -1.0)
+            elif v > hi_lim:
+                dhi += w_ * (1.0 if hi_lim > 0.0 else -1.0)
+            pr = 0.5 * (e_x * tx + e_y * ty)
+            if pr < lo_lim:
+                dlo += tip * (1.0 if lo_lim > 0.0 else -1.0)
+            elif pr > hi_lim:
+                dhi += tip * (1.0 if hi_lim > 0.0 else -1.0)
+        if dlo != 0.0 or dhi != 0.0:
+            out[7] = dlo
+            out[8] = dhi
+            # d lo / d t = x_a - x_i, d hi / d t = x_b - x_i
+            out[5] += dlo * min_image(x[a, 0] - x[i, 0], period) + dhi * min_image(x[b, 0] - x[i, 0], period)
+            out[6] += dlo * (x[a, 1] - x[i, 1]) + dhi * (x[b, 1] - x[i, 1])
     # dl/dc of each half, then the chain to the half's vector e and to t:
     # c = sg (e . t) / |e|: dc/de = sg (t - c sg u) / |e|, dc/dt = sg u;
     # p = 0.5 sg (e . t) (unclipped): dp/de = 0.5 sg t, dp/dt = 0.5 sg e
@@ -198,7 +226,7 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
 
 @njit(cache=True, inline="always")
 def _has_gradient(out):
-    for k in range(1, 7):
+    for k in range(1, 9):
         if out[k] != 0.0:
             return True
     return False
@@ -237,7 +265,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         groups in contact (gap < 0; 0 for the others).
     """
     ng = grp_pt.shape[0]
-    scratch = np.empty(7)
+    scratch = np.empty(9)
     for g in range(ng):
         i = grp_pt[g]
         grp_vtx[g] = False

@@ -6,7 +6,8 @@ counted by projection).  Unless the force carries -0.5 k_n pen^2 grad l as well,
 pressed tip creates or destroys energy: the 200-polygon compaction of the foundation issue
 found that.  Here every boundary point's force is compared with a central difference of
 the stored energy, for tips whose half-segments lie on the smooth step, beyond it (a tip
-counted by projection) and within it.
+counted by projection) and within it, and near a convex end of the face, where the
+tributary is clipped.
 """
 
 import numpy as np
@@ -16,16 +17,16 @@ import hybrid
 from tests.helpers import mc, rigid_case
 
 
-def _scene(tip_angle_deg, turn_deg, spacing=0.25):
-    """A triangle with its apex (half-angle ``tip_angle_deg``) above a fixed block's face,
-    turned by ``turn_deg``."""
+def _scene(tip_angle_deg, turn_deg, spacing=0.25, x_apex=5.13):
+    """A triangle with its apex (half-angle ``tip_angle_deg``) above a fixed block's face
+    (x in [0, 10]) at ``x_apex``, turned by ``turn_deg``."""
     h = 2.0
     w = h * np.tan(np.radians(tip_angle_deg))
     tri = np.array([[0.0, 0.0], [w, h], [-w, h]])
     c, s = np.cos(np.radians(turn_deg)), np.sin(np.radians(turn_deg))
     tri = tri @ np.array([[c, s], [-s, c]])
     tri[:, 1] += 0.05 - tri[:, 1].min()
-    tri[:, 0] += 5.13  # the apex off the floor's nodes (no tie of two segments)
+    tri[:, 0] += x_apex  # the apex off the floor's nodes (no tie of two segments)
     case = rigid_case(
         bodies=[{"name": "floor", "group": "wall", "rectangle": [0.0, -3.0, 10.0, 0.0],
                  "node_spacing": 0.5, "fixed": True},
@@ -69,6 +70,26 @@ def test_contact_force_is_gradient_of_stored_energy(tip, turn):
     x0[tri, 1] -= 0.05 + 0.02  # the lowest point 0.02 um into the floor
     e0, f = _energy_and_force(sc, x0)
     assert e0 > 0.0
+    worst, scale = _gradient_error(sc, x0, f)
+    assert worst < 1e-6 * scale, (worst, scale)
+
+
+@pytest.mark.parametrize("x_apex,turn", [(9.97, 0.0), (9.99, 0.0), (9.99, 35.0), (9.99, 12.0), (9.985, -20.0)])
+def test_contact_force_is_gradient_of_stored_energy_at_a_convex_face_end(x_apex, turn):
+    """A tip near the floor's convex corner at x = 10: its tributary is clipped at the end of
+    the face (lo, hi), and the force carries the clip's gradient (without it the force
+    missed 11 % and 28 % of the energy's gradient at 9.97 and 9.99)."""
+    lengths = []
+    for x in (5.13, x_apex):
+        sc = _scene(30.0, turn, x_apex=x)
+        x0 = sc.state.iface["x"].copy()
+        tri = sc.model.interface.pt_body == 1
+        x0[tri, 1] -= 0.05 + 0.02
+        e0, f = _energy_and_force(sc, x0)
+        st = sc.state.iface
+        lengths.append(st["grp_len"][st["grp_gap"] < 0].sum())
+    assert e0 > 0.0
+    assert lengths[1] < 0.8 * lengths[0]  # clipped at the end of the face
     worst, scale = _gradient_error(sc, x0, f)
     assert worst < 1e-6 * scale, (worst, scale)
 
