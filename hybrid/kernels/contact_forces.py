@@ -15,7 +15,7 @@ from numba import njit
 
 from ..laws.mohr_coulomb import (MC_HIST_E_T, MC_HIST_GAP, MC_HIST_LEN, MC_HIST_PEN, MC_HIST_PN,
                                  MC_HIST_PT, MC_HIST_SEG, mc_tractions)
-from .contact_geometry import tributary
+from .contact_geometry import corner_blend, segment_frame, tributary
 from .detection import min_image
 
 __all__ = ["mohr_coulomb_forces"]
@@ -53,6 +53,40 @@ def _onset_scale(gap0, pen):
     that opens inside a step gets the mirror image, a pull of 0.5 F so on the open pair.
     """
     return 1.0 - 0.5 * gap0 / (gap0 + pen)
+
+
+@njit(cache=True, inline="always")
+def _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, vertex,
+                       nx, ny, pen, q, scratch):
+    """Add -q grad l of point i's tributary on the segment a->b (tangent t, normal n; a vertex
+    contact when ``vertex``): couples on the node's two half-segments, on the contact
+    tangent and, on a face, along t between the point and the face's clipped ends.
+    Returns l (without the point's weight)."""
+    l = tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, not vertex, scratch)
+    if q == 0.0:
+        return l
+    sp = seg_of_b[i]
+    if sp >= 0:
+        _couple(f, seg[sp, 0], i, q * scratch[1], q * scratch[2])
+    sn = seg_of_a[i]
+    if sn >= 0:
+        _couple(f, seg[sn, 1], i, q * scratch[3], q * scratch[4])
+    Tx = scratch[5]
+    Ty = scratch[6]
+    if vertex:
+        # a vertex contact: t = R n with n = (x_v - x_i) / pen
+        rx = Ty
+        ry = -Tx
+        dn = rx * nx + ry * ny
+        _couple(f, a if xi == 0.0 else b, i, q * (rx - dn * nx) / pen, q * (ry - dn * ny) / pen)
+    else:
+        dt_ = Tx * tx + Ty * ty
+        _couple(f, b, a, q * (Tx - dt_ * tx) / lseg, q * (Ty - dt_ * ty) / lseg)
+        # the face-end limits lo = (x_a - x_i) . t, hi = (x_b - x_i) . t where they clip
+        # (net force zero; their turn with t is in T above)
+        _couple(f, a, i, q * scratch[7] * tx, q * scratch[7] * ty)
+        _couple(f, b, i, q * scratch[8] * tx, q * scratch[8] * ty)
+    return l
 
 
 @njit(cache=True)
@@ -206,28 +240,34 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         lx = min_image(x[b, 0] - x[a, 0], period)
         ly = x[b, 1] - x[a, 1]
         lseg = np.sqrt(lx * lx + ly * ly)
-        tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period, not grp_vtx[g], scratch)
-        sp = seg_of_b[i]
-        if sp >= 0:
-            _couple(f, seg[sp, 0], i, q * scratch[1], q * scratch[2])
-        sn = seg_of_a[i]
-        if sn >= 0:
-            _couple(f, seg[sn, 1], i, q * scratch[3], q * scratch[4])
-        Tx = scratch[5]
-        Ty = scratch[6]
-        if grp_vtx[g]:
-            # a vertex contact: t = R n with n = (x_v - x_i) / pen
-            rx = Ty
-            ry = -Tx
-            dn = rx * nx + ry * ny
-            _couple(f, a if xi == 0.0 else b, i, q * (rx - dn * nx) / pen, q * (ry - dn * ny) / pen)
-        else:
-            dt_ = Tx * tx + Ty * ty
-            _couple(f, b, a, q * (Tx - dt_ * tx) / lseg, q * (Ty - dt_ * ty) / lseg)
-            # the face-end limits lo = (x_a - x_i) . t, hi = (x_b - x_i) . t where they clip
-            # (net force zero; their turn with t is in T above)
-            _couple(f, a, i, q * scratch[7] * tx, q * scratch[7] * ty)
-            _couple(f, b, i, q * scratch[8] * tx, q * scratch[8] * ty)
+        s2 = -1
+        beta = 0.0
+        if not grp_vtx[g]:
+            s2, beta, dbeta, _, xi2, d2 = corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, grp_gap[g], period)
+        ls = _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period,
+                                grp_vtx[g], nx, ny, pen, q * (1.0 - beta), scratch)
+        if s2 >= 0:
+            # near the bisector of a convex corner: l = (1 - beta) l_s + beta l_s2
+            # (contact_geometry.corner_blend), each part's couples, then the weight's own
+            # gradient -q (l_s2 - l_s) dbeta/du grad u, u = d2 / d - 1
+            a2, b2, ln2, t2x, t2y, _, _ = segment_frame(x, seg, i, s2, period)
+            l2 = _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2,
+                                    period, False, t2y, -t2x, pen, q * beta, scratch)
+            c = q * (l2 - ls) * dbeta
+            n2x = t2y
+            n2y = -t2x
+            # grad d = (-n on i, (1 - xi) n on a, xi n on b); the same for d2 with s2
+            r = d2 / (pen * pen)
+            f[i, 0] -= c * (-n2x / pen + r * nx)
+            f[i, 1] -= c * (-n2y / pen + r * ny)
+            f[a, 0] += c * r * (1.0 - xi) * nx
+            f[a, 1] += c * r * (1.0 - xi) * ny
+            f[b, 0] += c * r * xi * nx
+            f[b, 1] += c * r * xi * ny
+            f[a2, 0] -= c * (1.0 - xi2) * n2x / pen
+            f[a2, 1] -= c * (1.0 - xi2) * n2y / pen
+            f[b2, 0] -= c * xi2 * n2x / pen
+            f[b2, 1] -= c * xi2 * n2y / pen
     energy[0] = stored
     for g in range(ng):
         body_contact_len[pt_body[grp_pt[g]]] = 0.0

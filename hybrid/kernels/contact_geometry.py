@@ -13,7 +13,7 @@ from numba import njit
 
 from .detection import min_image
 
-__all__ = ["CORNER_COS", "CLOSEST", "PROJECTING", "CONTACT", "candidate_groups", "segment_frame",
+__all__ = ["CORNER_COS", "CLOSEST", "PROJECTING", "CONTACT", "candidate_groups", "segment_frame", "corner_blend",
            "tributary", "group_geometry"]
 
 #: the contact face ends where the other boundary turns by more than 30 degrees
@@ -225,6 +225,55 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
 
 
 @njit(cache=True, inline="always")
+def corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, gap, period):
+    """The blend of a contact on face s with the face beyond its nearer end, when that end
+    is a convex corner V and point i, inside, is behind both faces (docs/physics.md section
+    3, "The bisector of a convex corner").
+
+    The closest face changes at the corner's bisector, where the depth is continuous but
+    the tributary is not (its tangent and its clipping belong to the face).  With d and d2
+    the depths below s and below the other face s2 (d2 >= d: s is the closer), u = d2 / d - 1
+    and ``beta = (1 - S(u)) / 2``, S the C2 step 10 u^3 - 15 u^4 + 6 u^5 (1/2 at the
+    bisector, 0 from d2 = 2 d on), the
+    tributary is ``(1 - beta) l_s + beta l_s2``: the same from both sides at the bisector.
+
+    Returns (s2, beta, dbeta_du, u, xi2, d2): s2 = -1 (and beta 0) when no blend applies.
+    """
+    d = -gap
+    if d <= 0.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    a = seg[s, 0]
+    b = seg[s, 1]
+    if xi > 0.5:
+        s2 = seg_of_a[b]
+        v = b
+    else:
+        s2 = seg_of_b[a]
+        v = a
+    if s2 < 0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    # convex at V: the counter-clockwise boundary turns left (incoming x outgoing > 0)
+    p = seg[s2, 1] if v == b else seg[s2, 0]  # the far end of s2
+    ex = min_image(x[b, 0] - x[a, 0], period)
+    ey = x[b, 1] - x[a, 1]
+    fx = min_image(x[p, 0] - x[v, 0], period)
+    fy = x[p, 1] - x[v, 1]
+    cross = ex * fy - ey * fx if v == b else -(fx * ey - fy * ex)
+    if not cross > 0.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    _, _, _, _, _, xi2, gap2 = segment_frame(x, seg, i, s2, period)
+    if xi2 < 0.0 or xi2 > 1.0 or not gap2 < 0.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    d2 = -gap2
+    u = max(d2 / d - 1.0, 0.0)
+    if u >= 1.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+    # a C2 step (its force is continuous with its first derivative)
+    beta = 0.5 * (1.0 - u * u * u * (10.0 + u * (6.0 * u - 15.0)))
+    return s2, beta, -15.0 * u * u * (1.0 - u) * (1.0 - u), u, xi2, d2
+
+
+@njit(cache=True, inline="always")
 def _has_gradient(out):
     for k in range(1, 9):
         if out[k] != 0.0:
@@ -391,3 +440,10 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
         grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
                                             True, scratch)
         grp_grad[g] = _has_gradient(scratch)
+        if mode == CONTACT:
+            s2, beta, _, _, xi2, _ = corner_blend(x, seg, seg_of_a, seg_of_b, i, best, bxi, gap, period)
+            if s2 >= 0:
+                a2, b2, ln2, t2x, t2y, _, _ = segment_frame(x, seg, i, s2, period)
+                l2 = tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2, period, True, scratch)
+                grp_len[g] = (1.0 - beta) * grp_len[g] + beta * pt_weight[i] * l2
+                grp_grad[g] = True

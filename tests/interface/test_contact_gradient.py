@@ -94,6 +94,41 @@ def test_contact_force_is_gradient_of_stored_energy_at_a_convex_face_end(x_apex,
     assert worst < 1e-6 * scale, (worst, scale)
 
 
+@pytest.mark.parametrize("turn", [-20.0, 0.0])
+def test_stored_energy_is_continuous_across_the_bisector_of_a_convex_corner(turn):
+    """A tip 0.02 um inside a floor, moved past its right-angle corner: its closest face
+    changes from the top to the side at the corner's bisector, where the tributary of each
+    face differs (4.17 against 8.18 uJ/m at turn -20 before the blend, corner_blend).  The
+    depth has a kink there (the closer of two faces), the energy must not jump: along the
+    path it changes by no more than the step times the larger force on the tip's body, and
+    at the bisector itself it is the same on both sides."""
+    sc = _scene(30.0, turn, x_apex=9.95)
+    x0 = sc.state.iface["x"].copy()
+    tri = sc.model.interface.pt_body == 1
+    x0[tri, 1] -= 0.05 + 0.02  # the apex 0.02 um deep
+
+    def at(shift):
+        x = x0.copy()
+        x[tri, 0] += shift
+        e, f = _energy_and_force(sc, x)
+        return e, abs(f[tri, 0].sum())
+
+    dx = 2e-4
+    e_prev, f_prev = at(0.0)
+    worst = 0.0
+    for k in range(1, 351):  # the apex from 9.95 to 10.02, its depth below the side 0.02 at 9.98
+        e, f = at(k * dx)
+        worst = max(worst, abs(e - e_prev) / (dx * max(f, f_prev) + 1e-12))
+        e_prev, f_prev = e, f
+    # a kink peaks between two samples, so the end forces bound a step's change only nearly
+    # (1.006 here); the jumps before the blend were 66 and 79 times the bound
+    assert worst <= 1.1, worst
+    if turn == 0.0:  # the apex on the bisector of the floor's corner at x = 9.98
+        e_in, _ = at(0.03 - 1e-9)
+        e_out, _ = at(0.03 + 1e-9)
+        assert abs(e_in - e_out) < 1e-5 * e_in, (e_in, e_out)
+
+
 def _notch_scene(opening_deg=75.0, depth=2.0, tip_deg=12.0):
     """A fixed block with a V-notch (opening ``opening_deg``, reflex vertex at (5, 0)) and a
     small triangle above it, apex down (half-angle ``tip_deg``), to be moved into the block
