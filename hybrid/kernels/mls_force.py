@@ -150,6 +150,25 @@ def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mo
     bad[0] = cnt.sum()
 
 
+@njit(cache=True, inline="always")
+def _gauss_F(g, gp_ptr, gp_nbr, gp_dphi, u):
+    """F = 1 + sum_j u_j (x) grad phi_j at Gauss point g (the force kernel has its own copy,
+    fused with its scatter)."""
+    f00 = 1.0
+    f01 = 0.0
+    f10 = 0.0
+    f11 = 1.0
+    for k in range(gp_ptr[g], gp_ptr[g + 1]):
+        j = gp_nbr[k]
+        dx = np.float64(gp_dphi[k, 0])
+        dy = np.float64(gp_dphi[k, 1])
+        f00 += u[j, 0] * dx
+        f01 += u[j, 0] * dy
+        f10 += u[j, 1] * dx
+        f11 += u[j, 1] * dy
+    return f00, f01, f10, f11
+
+
 @njit(cache=True, parallel=True)
 def mls_tangent_change(body_gp, gp_ptr, gp_nbr, gp_dphi, body_model, body_lam, body_mu, skip, u, out):
     """Per body, the largest `hybrid.kernels.tangent.neo_hookean_tangent_change` (MPa) over
@@ -163,18 +182,7 @@ def mls_tangent_change(body_gp, gp_ptr, gp_nbr, gp_dphi, body_model, body_lam, b
             lam = body_lam[b]
             mu = body_mu[b]
             for g in range(body_gp[b], body_gp[b + 1]):
-                f00 = 1.0
-                f01 = 0.0
-                f10 = 0.0
-                f11 = 1.0
-                for k in range(gp_ptr[g], gp_ptr[g + 1]):
-                    j = gp_nbr[k]
-                    dx = np.float64(gp_dphi[k, 0])
-                    dy = np.float64(gp_dphi[k, 1])
-                    f00 += u[j, 0] * dx
-                    f01 += u[j, 0] * dy
-                    f10 += u[j, 1] * dx
-                    f11 += u[j, 1] * dy
+                f00, f01, f10, f11 = _gauss_F(g, gp_ptr, gp_nbr, gp_dphi, u)
                 r = neo_hookean_tangent_change(lam, mu, f00, f01, f10, f11)
                 if r < np.inf:
                     d = max(d, r)
@@ -203,16 +211,7 @@ def mls_elastic_energy(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_
     for b in range(body_gp.shape[0] - 1):
         e = 0.0
         for g in range(body_gp[b], body_gp[b + 1]):
-            f00 = 1.0
-            f01 = 0.0
-            f10 = 0.0
-            f11 = 1.0
-            for k in range(gp_ptr[g], gp_ptr[g + 1]):
-                j = gp_nbr[k]
-                f00 += u[j, 0] * gp_dphi[k, 0]
-                f01 += u[j, 0] * gp_dphi[k, 1]
-                f10 += u[j, 1] * gp_dphi[k, 0]
-                f11 += u[j, 1] * gp_dphi[k, 1]
+            f00, f01, f10, f11 = _gauss_F(g, gp_ptr, gp_nbr, gp_dphi, u)
             W = _stress(body_model[b], body_lam[b], body_mu[b], f00, f01, f10, f11)[4]
             e += gp_w[g] * W
         out[b] = e

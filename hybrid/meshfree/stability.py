@@ -26,7 +26,13 @@ def largest_eigenvalue(comp, tol=1e-10):
         comp.internal_forces(u, f, linear=True)
         return -s * f.ravel()
 
-    if n <= 600:
+    return _largest_symmetric(mv, n, tol, dense_below=600)
+
+
+def _largest_symmetric(mv, n, tol, dense_below):
+    """Largest eigenvalue of the symmetric operator ``mv`` (n x n): dense below
+    ``dense_below``, else Lanczos (ARPACK) from a seeded start vector."""
+    if n <= dense_below:
         K = np.column_stack([mv(e) for e in np.eye(n)])
         return float(np.linalg.eigvalsh(0.5 * (K + K.T))[-1])
     op = LinearOperator((n, n), matvec=mv, dtype=np.float64)
@@ -54,12 +60,7 @@ def gram_eigenvalue(comp, tol=1e-10):
         mls_gradient_gram(comp.gp_ptr, comp.gp_nbr, comp.gp_dphi, comp.gp_w, s * np.ravel(x), y)
         return s * y
 
-    if n <= 300:
-        L = np.column_stack([mv(e) for e in np.eye(n)])
-        return float(np.linalg.eigvalsh(0.5 * (L + L.T))[-1])
-    op = LinearOperator((n, n), matvec=mv, dtype=np.float64)
-    v0 = np.random.default_rng(0).standard_normal(n)
-    return float(eigsh(op, k=1, which="LA", tol=tol, v0=v0, return_eigenvectors=False)[0])
+    return _largest_symmetric(mv, n, tol, dense_below=300)
 
 
 def contact_bound(comp, k_point):
