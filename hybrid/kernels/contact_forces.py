@@ -241,7 +241,7 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         ly = x[b, 1] - x[a, 1]
         lseg = np.sqrt(lx * lx + ly * ly)
         s2 = -1
-        beta = 0.0
+        beta = dbeta = xi2 = d2 = 0.0
         if not grp_vtx[g]:
             s2, beta, dbeta, _, xi2, d2 = corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, grp_gap[g], period)
         ls = _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period,

@@ -234,8 +234,8 @@ def corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, gap, period):
     the tributary is not (its tangent and its clipping belong to the face).  With d and d2
     the depths below s and below the other face s2 (d2 >= d: s is the closer), u = d2 / d - 1
     and ``beta = (1 - S(u)) / 2``, S the C2 step 10 u^3 - 15 u^4 + 6 u^5 (1/2 at the
-    bisector, 0 from d2 = 2 d on), the
-    tributary is ``(1 - beta) l_s + beta l_s2``: the same from both sides at the bisector.
+    bisector, 0 from d2 = 2 d on), the tributary is ``(1 - beta) l_s + beta l_s2``: the same
+    from both sides at the bisector.
 
     Returns (s2, beta, dbeta_du, u, xi2, d2): s2 = -1 (and beta 0) when no blend applies.
     """

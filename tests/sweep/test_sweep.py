@@ -292,7 +292,7 @@ def test_local_cluster_workers_run_without_the_profiler():
 
     from hybrid.sweep.points import local_cluster
 
-    assert dask.config.get("distributed.worker.profile.enabled") is True  # the caller's is untouched
+    caller = dask.config.get("distributed.worker.profile.enabled")
     cluster = local_cluster(1, 1, dashboard=None)
     try:
         with Client(cluster) as client:
@@ -301,7 +301,7 @@ def test_local_cluster_workers_run_without_the_profiler():
     finally:
         cluster.close()
     assert list(got.values()) == [(False, "1")]
-    assert dask.config.get("distributed.worker.profile.enabled") is True
+    assert dask.config.get("distributed.worker.profile.enabled") == caller  # the caller's is untouched
 
 
 @pytest.mark.parametrize("name,label,values,fixed", [
