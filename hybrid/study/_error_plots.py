@@ -104,7 +104,8 @@ def plot_levels(levels, rows, ref, cfg, path):
     cmap = plt.get_cmap("viridis")
     col = {h: cmap(i / max(len(hs) - 1, 1) * 0.85) for i, h in enumerate(hs)}
     safeties = sorted({r["dt_safety"] for r in disc}, reverse=True)
-    ls = dict(zip(safeties, ("-", "--", ":", "-.")))
+    styles = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
+    ls = {s: styles[i % len(styles)] for i, s in enumerate(safeties)}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharex=True)
     for ax, j, key in ((axes[0], 1, "h_w"), (axes[1], 2, "h_d")):
         for r in rows:

@@ -13,7 +13,7 @@ scatter, drawn as a band.  Writes ``FOLDER/coupled_error.csv``, ``seed_scatter.c
 import os
 
 __all__ = ["NAME", "HELP", "add_arguments", "main", "plan", "run_study", "analyse", "COLUMNS",
-           "FULL", "QUICK"]
+           "FULL", "QUICK", "with_dt_safety"]
 
 NAME = "coupled-error"
 HELP = "error of h_w(t), h_d(t) of the wear demo against run time (node spacing, dt_safety)"
@@ -46,6 +46,9 @@ def add_arguments(parser):
                         help=f"the first {QUICK['duration']} µs (the compaction: a check of "
                              f"the pipeline) at spacings of {QUICK['grid'][-1][0]} µm and "
                              f"above (a few minutes)")
+    parser.add_argument("--dt-safety", type=float, nargs="+", default=(), metavar="S",
+                        help="more dt_safety values, run at the reference's node spacing "
+                             "beside the grid (0.8 0.9: how large a step the levels allow)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="dask workers (default: one per core; 0: serial, in this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -54,11 +57,28 @@ def add_arguments(parser):
 
 def main(args):
     """Run the study from parsed arguments; returns the exit status (1 if a point failed)."""
-    cfg = QUICK if args.quick else FULL
+    cfg = with_dt_safety(QUICK if args.quick else FULL, args.dt_safety)
     rows, scatter = run_study(args.out, cfg, workers=args.workers, scheduler=args.scheduler)
     _print_table(rows, scatter)
     print(f"wrote coupled_error.csv, seed_scatter.csv, error_vs_time.png, levels.png in {args.out}")
     return 1 if any(r["status"] == "failed" for r in rows) else 0
+
+
+def with_dt_safety(cfg, values):
+    """``cfg`` with points at more ``dt_safety`` values added to its grid, at the node spacing
+    of its reference (the reference itself is kept, so the stored points keep their errors).
+
+    Raises ValueError for a value outside (0, 1]: the case format's range of ``dt_safety``.
+    """
+    h = cfg["reference"][0]
+    grid = list(cfg["grid"])
+    for s in values:
+        s = float(s)
+        if not 0.0 < s <= 1.0:
+            raise ValueError(f"--dt-safety {s:g}: dt_safety must be in (0, 1]")
+        if (h, s) not in grid:
+            grid.append((h, s))
+    return dict(cfg, grid=tuple(grid))
 
 
 def _name(h, s, seed=None):

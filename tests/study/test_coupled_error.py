@@ -81,6 +81,17 @@ def test_plan_reference_first_and_seeds(cfg):
     assert tuple(cfg["reference"]) == (min(p[2] for p in disc), min(p[3] for p in disc))
 
 
+def test_more_dt_safety_values_at_the_reference_spacing():
+    cfg = ce.with_dt_safety(ce.FULL, [0.8, 0.9, 0.5])
+    assert cfg["grid"] == tuple(ce.FULL["grid"]) + ((0.25, 0.8), (0.25, 0.9))  # 0.5: already there
+    assert cfg["reference"] == ce.FULL["reference"] and ce.plan(cfg)[0][0] == "h0.25_s0.5"
+    assert {p[0] for p in ce.plan(cfg)} >= {"h0.25_s0.8", "h0.25_s0.9"}
+    assert ce.with_dt_safety(ce.FULL, []) == ce.FULL
+    for bad in (0.0, 1.2, -0.5):
+        with pytest.raises(ValueError, match="dt_safety must be in"):
+            ce.with_dt_safety(ce.FULL, [bad])
+
+
 def test_tiny_study_end_to_end(tmp_path):
     """Two discretisation points and one other seed, 0.005 µs of the demo at 0.5 µm, through
     run_points in process: the reference's error is 0, the CSVs and figures are written."""
