@@ -4,12 +4,19 @@ the same N run serially in one process.
     python benchmarks/sweep_efficiency.py [--points 8] [--workers 2] [--duration 0.1]
                                           [--base cases/wear_demo.toml] [--csv FILE]
 
+``--dask KEY=VALUE`` (repeatable) sets a dask configuration key for the parallel phase
+(the scheduler, the nannies and, through them, the workers), e.g. ``--dask
+distributed.admin.tick.interval=1s``, to measure a setting of your own cluster.
+
 Each point is the wear demo cut to ``--duration`` µs (the coupled scene of the sweeps:
 meshfree grains, FEM base, bonds, rigid debris; 0.1 µs is about 20-40 s on one core), all
 points the same case under different names, so they cost the same.  Serial: ``workers=0``
 (one after another in this process).  Parallel: a LocalCluster of W single-threaded worker
 processes, its start and stop included.  Printed: the load average (``os.getloadavg``)
-before and after, each run's wall and CPU time, serial wall, parallel wall and
+before and after, each run's wall and CPU time, the CPU time of everything else the
+parallel phase ran (this process: the scheduler, the nannies, the client; the worker
+processes outside their runs: ``getrusage`` of this process and of its reaped children),
+serial wall, parallel wall and
 
     efficiency = serial wall / (W x parallel wall).
 
@@ -33,6 +40,13 @@ def _load():
     return " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
+def _cpu(who):
+    import resource
+
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--points", type=int, default=8)
@@ -40,9 +54,23 @@ def main(argv=None):
     p.add_argument("--duration", type=float, default=0.1, help="µs of the cut (default 0.1)")
     p.add_argument("--base", default=os.path.join(os.path.dirname(HERE), "cases", "wear_demo.toml"))
     p.add_argument("--csv", help="write the per-run table here")
+    p.add_argument("--dask", action="append", default=[], metavar="KEY=VALUE",
+                   help="a dask configuration key for the parallel phase (repeatable)")
     a = p.parse_args(argv)
 
+    import resource
+
+    import dask
+    import yaml
+
     from hybrid.sweep import run_points
+
+    extra = {}
+    for kv in a.dask:
+        key, sep, val = kv.partition("=")
+        if not sep or not key:
+            p.error(f"--dask {kv!r}: expected KEY=VALUE")
+        extra[key] = yaml.safe_load(val)
 
     with open(a.base, "rb") as fh:
         case = tomllib.load(fh)
@@ -61,8 +89,12 @@ def main(argv=None):
         t_serial = time.perf_counter() - t
         print(f"serial: {t_serial:.1f} s wall; load average {_load()}", flush=True)
         t = time.perf_counter()
-        par = run_points(points, os.path.join(tmp, "parallel"), workers=a.workers)
+        c0, k0 = _cpu(resource.RUSAGE_SELF), _cpu(resource.RUSAGE_CHILDREN)
+        with dask.config.set(extra):
+            par = run_points(points, os.path.join(tmp, "parallel"), workers=a.workers)
         t_par = time.perf_counter() - t
+        cpu_main = _cpu(resource.RUSAGE_SELF) - c0
+        cpu_children = _cpu(resource.RUSAGE_CHILDREN) - k0
         print(f"parallel: {t_par:.1f} s wall; load average after: {_load()}", flush=True)
     finally:
         os.chdir(old)
@@ -83,13 +115,18 @@ def main(argv=None):
     print(f"points {a.points}, workers {a.workers}, duration {a.duration} us each")
     print(f"serial wall {t_serial:.1f} s (CPU of the runs {cpu_s:.1f} s)")
     print(f"parallel wall {t_par:.1f} s (CPU of the runs {cpu_p:.1f} s)")
+    print(f"  CPU beside the runs: this process (scheduler, nannies, client) {cpu_main:.1f} s, "
+          f"the workers outside their runs {cpu_children - cpu_p:.1f} s"
+          + (f"; dask settings {extra}" if extra else ""))
     print(f"efficiency = serial / ({a.workers} x parallel) = {100 * eff:.1f} %")
     if a.csv:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
-            fh.write(f"# serial wall {t_serial:.3f} s, parallel wall {t_par:.3f} s, efficiency {eff:.4f}\n")
+            fh.write(f"# serial wall {t_serial:.3f} s, parallel wall {t_par:.3f} s, efficiency {eff:.4f}; "
+                     f"CPU beside the runs: main process {cpu_main:.3f} s, workers outside "
+                     f"their runs {cpu_children - cpu_p:.3f} s{'; dask ' + repr(extra) if extra else ''}\n")
     return 1 if bad else 0
 
 
