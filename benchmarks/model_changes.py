@@ -7,9 +7,9 @@ benchmarks/model_changes.toml.
 For every point: first ejection time, steady wear rate (`hybrid.sweep.point_summary`), final
 h_w and h_d, the damage histogram of the grains' nodes at the last frame, the roughness
 moments at the last frame, the energy-ledger error, steps, mean step and CPU time. Then per
-variant (the points' ``bms`` and ``mnm`` values): the mean over its seeds, and its
-difference to the reference model (bms = 0, mnm = 0) at the same seeds against the
-reference's own seed-to-seed spread. Writes model_changes.csv, variants.csv and
+variant (the points' ``bms``, ``mnm`` and ``dts`` = dt_safety values): the mean over its
+seeds, and its difference to the reference model (bms = 0, mnm = 0 at the demo's dt_safety
+0.6) at the same seeds against the reference's own seed-to-seed spread. Writes model_changes.csv, variants.csv and
 curves.png (h_w(t), h_d(t) of every point) into the output folder.
 """
 
@@ -24,6 +24,8 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
+#: the wear demo's own dt_safety: the reference model's
+REFERENCE_DT_SAFETY = 0.6
 BINS = (0.0, 0.01, 0.2, 0.5, 0.8, 0.999, 1.0 + 1e-12)
 METRICS = ("first_ejection_us", "steady_rate_um_per_us", "h_w_um", "h_d_um", "mean_damage",
            "Ra", "Rq", "Rsk", "Rku", "balance_error", "dt_mean_us", "cpu_time_s")
@@ -72,21 +74,23 @@ def main(argv=None):
             print(f"{p['name']}: {p.get('status')} {p.get('error', '')}")
             continue
         r = point_row(path)
-        r.update(name=p["name"], seed=int(float(p["seed"])), bms=float(p["bms"]), mnm=float(p["mnm"]))
+        r.update(name=p["name"], seed=int(float(p["seed"])), bms=float(p["bms"]), mnm=float(p["mnm"]),
+                 dts=float(p.get("dts") or REFERENCE_DT_SAFETY))
         rows.append(r)
     hist_keys = [k for k in rows[0] if k.startswith("D_")] if rows else []
-    cols = ["name", "seed", "bms", "mnm", *METRICS, *hist_keys]
+    cols = ["name", "seed", "bms", "mnm", "dts", *METRICS, *hist_keys]
     with open(os.path.join(out, "model_changes.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for r in rows:
             w.writerow([r[c] if not isinstance(r[c], float) else f"{r[c]:.6g}" for c in cols])
-    ref = {r["seed"]: r for r in rows if r["bms"] == 0.0 and r["mnm"] == 0.0}
-    variants = sorted({(r["bms"], r["mnm"]) for r in rows})
+    key = lambda r: (r["bms"], r["mnm"], r["dts"])  # noqa: E731
+    ref = {r["seed"]: r for r in rows if key(r) == (0.0, 0.0, REFERENCE_DT_SAFETY)}
+    variants = sorted({key(r) for r in rows})
     vrows = []
     for v in variants:
-        mine = [r for r in rows if (r["bms"], r["mnm"]) == v]
-        line = {"bms": v[0], "mnm": v[1], "seeds": " ".join(str(r["seed"]) for r in mine)}
+        mine = [r for r in rows if key(r) == v]
+        line = {"bms": v[0], "mnm": v[1], "dts": v[2], "seeds": " ".join(str(r["seed"]) for r in mine)}
         for m in METRICS:
             vals = np.array([r[m] for r in mine], float)
             line[f"{m}_mean"] = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
@@ -114,11 +118,15 @@ def _figure(rows, path):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
-    styles = {(0.0, 0.0): ("k", "reference"), (1.0, 0.0): ("tab:red", "bond mass scaling 1"),
-              (0.0, 0.5): ("tab:blue", "min node mass 0.5")}
+    d0 = REFERENCE_DT_SAFETY
+    styles = {(0.0, 0.0, d0): ("k", "reference"), (1.0, 0.0, d0): ("tab:red", "bond mass scaling 1"),
+              (0.0, 0.5, d0): ("tab:blue", "min node mass 0.5"),
+              (0.0, 0.0, 0.9): ("tab:green", "dt_safety 0.9"), (0.0, 0.0, 0.8): ("tab:olive", "dt_safety 0.8"),
+              (0.0, 0.0, 0.3): ("tab:purple", "dt_safety 0.3")}
     seen = set()
     for r in rows:
-        color, label = styles.get((r["bms"], r["mnm"]), ("tab:gray", f"bms {r['bms']} mnm {r['mnm']}"))
+        v = (r["bms"], r["mnm"], r["dts"])
+        color, label = styles.get(v, ("tab:gray", f"bms {v[0]} mnm {v[1]} dt_safety {v[2]}"))
         ls = {3: "-", 4: "--", 5: ":"}.get(r["seed"], "-.")
         lab = label if label not in seen else None
         seen.add(label)
