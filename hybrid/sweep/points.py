@@ -200,21 +200,31 @@ def _summarise(row):
     return row
 
 
-#: dask settings of the workers a LocalCluster starts for the runs: the statistical profiler
-#: samples the running task's stack every 10 ms, which made each run of 0.1 µs of the wear
-#: demo cost 20 % more CPU than alone (26.3-27.1 s against 22.1 s; 23.0-24.0 s without it,
-#: docs/sweeps.md "Efficiency")
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+#: dask settings of the LocalCluster that runs the points (its scheduler, nannies and
+#: workers; docs/sweeps.md "Efficiency"):
+#:
+#: - the workers' statistical profiler samples the running task's stack every 10 ms: each
+#:   run of 0.1 µs of the wear demo cost 20 % more CPU than alone (26.3-27.1 s against
+#:   22.1 s; 23.0-24.0 s without it);
+#: - the event loops' tick (20 ms), the nannies' memory monitor (100 ms) and the system
+#:   monitor (500 ms) wake the five processes of a 2-worker cluster about 300 times a second
+#:   on cores the runs need: 9.5 % of a core with the defaults on the loaded machine, 1.4 %
+#:   with these.  A worker past its memory limit is then stopped within 1 s, not 0.1 s.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
+                 "distributed.admin.tick.interval": "1s",
+                 "distributed.worker.memory.monitor-interval": "1s",
+                 "distributed.admin.system-monitor.interval": "5s"}
 
 
 def local_cluster(workers, threads, dashboard=":0"):
     """A LocalCluster of ``workers`` processes of ``threads`` threads each for the runs: numba's
-    and the BLAS pools sized to ``threads``, `WORKER_CONFIG` set in every worker."""
+    and the BLAS pools sized to ``threads``, `WORKER_CONFIG` set in the scheduler, the
+    nannies and every worker."""
     import dask
     from dask.distributed import LocalCluster
 
     env = {k: str(threads) for k in THREAD_ENV}
-    with dask.config.set(WORKER_CONFIG):  # the nannies pass the config to their workers
+    with dask.config.set(WORKER_CONFIG):  # read at start; the nannies pass it to their workers
         return LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True,
                             dashboard_address=dashboard, env=env, silence_logs=40)
 
@@ -299,6 +309,7 @@ def _tick(bar, row):
 
 
 def _run_dask(jobs, workers, scheduler, threads, bar):
+    import dask
     from dask.distributed import Client, as_completed
 
     cluster = None
@@ -307,7 +318,8 @@ def _run_dask(jobs, workers, scheduler, threads, bar):
         if n < 1:
             raise ValueError(f"workers must be >= 0, got {workers!r}")
         cluster = local_cluster(min(n, len(jobs)) or 1, threads)
-        client = Client(cluster)
+        with dask.config.set(WORKER_CONFIG):
+            client = Client(cluster)
     else:
         client = Client(scheduler)
     rows = [None] * len(jobs)

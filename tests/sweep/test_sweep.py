@@ -285,23 +285,28 @@ def test_local_cluster_two_workers(tmp_path):
 
 
 def test_local_cluster_workers_run_without_the_profiler():
-    """The runs' workers start with WORKER_CONFIG (the profiler off, docs/sweeps.md
-    "Efficiency") and numba's pool sized to their threads."""
+    """The runs' cluster starts with WORKER_CONFIG (the profiler off, slow ticks and
+    monitors: docs/sweeps.md "Efficiency") and numba's pool sized to the workers' threads."""
     import dask
     from dask.distributed import Client
 
     from hybrid.sweep.points import local_cluster
 
-    caller = dask.config.get("distributed.worker.profile.enabled")
+    from hybrid.sweep.points import WORKER_CONFIG
+
+    caller = {k: dask.config.get(k) for k in WORKER_CONFIG}
     cluster = local_cluster(1, 1, dashboard=None)
     try:
         with Client(cluster) as client:
-            got = client.run(lambda: (dask.config.get("distributed.worker.profile.enabled"),
+            got = client.run(lambda: ({k: dask.config.get(k) for k in WORKER_CONFIG},
                                       os.environ.get("NUMBA_NUM_THREADS")))
+            # the scheduler (in this process) started its event loop's tick at 1 s
+            tick = cluster.scheduler.periodic_callbacks["tick"].callback_time
     finally:
         cluster.close()
-    assert list(got.values()) == [(False, "1")]
-    assert dask.config.get("distributed.worker.profile.enabled") == caller  # the caller's is untouched
+    assert list(got.values()) == [(WORKER_CONFIG, "1")]
+    assert tick == 1000
+    assert {k: dask.config.get(k) for k in WORKER_CONFIG} == caller  # the caller's is untouched
 
 
 @pytest.mark.parametrize("name,label,values,fixed", [
