@@ -136,27 +136,41 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
             # dissipated by friction), the normal spring is empty
             pen0 = grp_hist[g, MC_HIST_PEN]
             seen = s >= 0 and not grp_skip[g] and grp_gap[g] >= 0.0
+            s0 = int(grp_hist[g, MC_HIST_SEG])
             if pen0 > 0.0 and not grp_skip[g]:
-                # opened inside this step: the normal traction's own path from pen0 to 0
-                # (the damper's and the clip's share)
-                law = pair_law[pt_group[i], pt_group[seg[int(grp_hist[g, MC_HIST_SEG]), 0]]]
+                law = pair_law[pt_group[i], pt_group[seg[s0, 0]]]
                 l0 = grp_hist[g, MC_HIST_LEN]
-                energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * grp_hist[g, MC_HIST_PN] * pen0)
-            if pen0 > 0.0 and seen:
-                # at gap grp_gap: the tangential spring's trapezoidal work of the step, and the
-                # release correction of the penalty force (see _onset_scale)
-                a = seg[s, 0]
-                b = seg[s, 1]
-                l0 = grp_hist[g, MC_HIST_LEN]
-                xi = grp_xi[g]
-                nx = grp_n[g, 0]
-                ny = grp_n[g, 1]
-                vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
-                vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
-                vt = -vrx * ny + vry * nx
-                energy[1] += grp_hist[g, MC_HIST_E_T] - 0.5 * l0 * grp_hist[g, MC_HIST_PT] * vt * dt
-                c = -0.5 * l0 * grp_hist[g, MC_HIST_PN] * grp_gap[g] / (grp_gap[g] + pen0)
-                _on_point_and_segment(f, i, a, b, xi, c * nx, c * ny)
+                if seen and s == s0:
+                    # opened inside this step, off the face it pressed on: the normal
+                    # traction's own path from pen0 to 0 (the damper's and the clip's share),
+                    # the tangential spring's trapezoidal work of the step, and the release
+                    # correction of the penalty force at gap grp_gap (see _onset_scale)
+                    energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * grp_hist[g, MC_HIST_PN] * pen0)
+                    a = seg[s, 0]
+                    b = seg[s, 1]
+                    xi = grp_xi[g]
+                    nx = grp_n[g, 0]
+                    ny = grp_n[g, 1]
+                    vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
+                    vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
+                    vt = -vrx * ny + vry * nx
+                    energy[1] += grp_hist[g, MC_HIST_E_T] - 0.5 * l0 * grp_hist[g, MC_HIST_PT] * vt * dt
+                    c = -0.5 * l0 * grp_hist[g, MC_HIST_PN] * grp_gap[g] / (grp_gap[g] + pen0)
+                    _on_point_and_segment(f, i, a, b, xi, c * nx, c * ny)
+                else:
+                    # opened off another face (the point went round a convex corner of the
+                    # other body, onto its next face or into the corner's outer region): no
+                    # path from pen0 to 0 along that face was travelled, so the old
+                    # tractions' trapezoidal work is booked at the rates along their face
+                    # over this step, and the spring's energy 0.5 k_n pen0^2 is given up
+                    a, b, _, tx, ty, xi, _ = segment_frame(x, seg, i, s0, period)
+                    xi = min(max(xi, 0.0), 1.0)
+                    vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
+                    vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
+                    vn0 = vrx * ty - vry * tx  # along the old face's outward normal (ty, -tx)
+                    vt = vrx * tx + vry * ty
+                    energy[2] += l0 * (0.5 * law_kn[law] * pen0 * pen0 - 0.5 * grp_hist[g, MC_HIST_PN] * vn0 * dt)
+                    energy[1] += grp_hist[g, MC_HIST_E_T] - 0.5 * l0 * grp_hist[g, MC_HIST_PT] * vt * dt
             else:
                 energy[1] += grp_hist[g, MC_HIST_E_T]
             grp_slip[g] = 0.0
@@ -209,10 +223,18 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         gap0 = grp_hist[g, MC_HIST_GAP]
         if pen0 == 0.0 or grp_hist[g, MC_HIST_SEG] == s:
             energy[2] += l * (0.5 * (grp_hist[g, MC_HIST_PN] + pn) * (pen - pen0) - 0.5 * kn * (pen * pen - pen0 * pen0))
-        elif pn > 0.0:
+        else:
             # the contact moved to another segment: pen and pen0 are measured from different
-            # lines, so book the damper's own power instead
-            energy[2] += l * (kn * pen - pn) * vn * dt
+            # lines, so book the work of the damper's and the clip's share of the traction,
+            # trapezoidal as above: the old traction at the rate along the old face (the
+            # depth itself is continuous across the change, so the spring's part is kept)
+            s0 = int(grp_hist[g, MC_HIST_SEG])
+            a0, b0, _, t0x, t0y, xi0, _ = segment_frame(x, seg, i, s0, period)
+            xi0 = min(max(xi0, 0.0), 1.0)
+            vn0 = ((v[i, 0] - ((1.0 - xi0) * v[a0, 0] + xi0 * v[b0, 0])) * t0y
+                   - (v[i, 1] - ((1.0 - xi0) * v[a0, 1] + xi0 * v[b0, 1])) * t0x)
+            energy[2] += 0.5 * dt * (grp_hist[g, MC_HIST_LEN] * (kn * pen0 - grp_hist[g, MC_HIST_PN]) * vn0
+                                     + l * (kn * pen - pn) * vn)
         energy[1] += l * (-0.5 * (grp_hist[g, MC_HIST_PT] + pt) * ds - 0.5 * kt * (st * st - s_old * s_old))
         e_t = 0.5 * kt * st * st * l
         grp_hist[g, MC_HIST_PEN] = pen
