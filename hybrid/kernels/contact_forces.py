@@ -41,6 +41,12 @@ def _couple(f, j, i, fx, fy):
     f[i, 1] += fy
 
 
+#: a contact that opens off another segment than the one it pressed on opened off the same
+#: face when the two segments' normals are within 20 degrees (the next segment of a face's
+#: polyline): it keeps the release correction; beyond, it went round a corner
+SAME_FACE = np.cos(np.radians(20.0))
+
+
 @njit(cache=True, inline="always")
 def _onset_scale(gap0, pen):
     """Factor on the penalty force of a contact that closed inside the last step.
@@ -140,8 +146,10 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
             if pen0 > 0.0 and not grp_skip[g]:
                 law = pair_law[pt_group[i], pt_group[seg[s0, 0]]]
                 l0 = grp_hist[g, MC_HIST_LEN]
-                if seen and s == s0:
-                    # opened inside this step, off the face it pressed on: the normal
+                a, b, _, tx, ty, xi, _ = segment_frame(x, seg, i, s0, period)
+                if seen and (s == s0 or grp_n[g, 0] * ty - grp_n[g, 1] * tx >= SAME_FACE):
+                    # opened inside this step, off the face it pressed on (or off the next
+                    # segment of that face, within SAME_FACE): the normal
                     # traction's own path from pen0 to 0 (the damper's and the clip's share),
                     # the tangential spring's trapezoidal work of the step, and the release
                     # correction of the penalty force at gap grp_gap (see _onset_scale)
@@ -163,7 +171,6 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
                     # path from pen0 to 0 along that face was travelled, so the old
                     # tractions' trapezoidal work is booked at the rates along their face
                     # over this step, and the spring's energy 0.5 k_n pen0^2 is given up
-                    a, b, _, tx, ty, xi, _ = segment_frame(x, seg, i, s0, period)
                     xi = min(max(xi, 0.0), 1.0)
                     vrx = v[i, 0] - ((1.0 - xi) * v[a, 0] + xi * v[b, 0])
                     vry = v[i, 1] - ((1.0 - xi) * v[a, 1] + xi * v[b, 1])
