@@ -46,13 +46,26 @@ def add_arguments(parser):
                         help=f"the first {QUICK['duration']} µs (the compaction: a check of "
                              f"the pipeline) at spacings of {QUICK['grid'][-1][0]} µm and "
                              f"above (a few minutes)")
-    parser.add_argument("--dt-safety", type=float, nargs="+", default=(), metavar="S",
+    parser.add_argument("--dt-safety", type=_dt_safety, nargs="+", default=(), metavar="S",
                         help="more dt_safety values, run at the reference's node spacing "
                              "beside the grid (0.8 0.9: how large a step the levels allow)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="dask workers (default: one per core; 0: serial, in this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run the points on an existing dask scheduler (tcp://host:port)")
+
+
+def _dt_safety(text):
+    """argparse type of ``--dt-safety``: a number in (0, 1], refused with a usage message."""
+    import argparse
+
+    try:
+        s = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.0 < s <= 1.0:
+        raise argparse.ArgumentTypeError(f"{s:g}: dt_safety must be in (0, 1]")
+    return s
 
 
 def main(args):

@@ -92,6 +92,19 @@ def test_more_dt_safety_values_at_the_reference_spacing():
             ce.with_dt_safety(ce.FULL, [bad])
 
 
+@pytest.mark.parametrize("bad", ["1.5", "0", "abc"])
+def test_cli_refuses_a_bad_dt_safety_before_running(bad, tmp_path, capsys):
+    import argparse
+
+    p = argparse.ArgumentParser(prog="coupled-error")
+    ce.add_arguments(p)
+    with pytest.raises(SystemExit) as e:
+        p.parse_args(["-o", str(tmp_path / "out"), "--dt-safety", bad])
+    assert e.value.code == 2 and "--dt-safety" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+    assert p.parse_args(["--dt-safety", "0.8", "0.9"]).dt_safety == [0.8, 0.9]
+
+
 def test_tiny_study_end_to_end(tmp_path):
     """Two discretisation points and one other seed, 0.005 µs of the demo at 0.5 µm, through
     run_points in process: the reference's error is 0, the CSVs and figures are written."""
