@@ -7,7 +7,8 @@ benchmarks/model_changes.toml.
 For every point: first ejection time, steady wear rate (`hybrid.sweep.point_summary`), final
 h_w and h_d, the damage histogram of the grains' nodes at the last frame, the roughness
 moments at the last frame, the energy-ledger error, steps, mean step and CPU time. Then per
-variant (the points' ``bms``, ``mnm`` and ``dts`` = dt_safety values): the mean over its
+variant (the points' ``bms``, ``mnm``, ``dts`` = dt_safety and ``reach`` = dt_contact_reach
+values, 0 for "candidates"): the mean over its
 seeds, and its difference to the reference model (bms = 0, mnm = 0 at the demo's dt_safety
 0.6) at the same seeds against the reference's own seed-to-seed spread. Writes model_changes.csv, variants.csv and
 curves.png (h_w(t), h_d(t) of every point) into the output folder.
@@ -58,6 +59,11 @@ def point_row(path):
     return row
 
 
+def _reach(value):
+    """A point's ``dt_contact_reach`` as a number: 0 for ``"candidates"`` (or absent)."""
+    return 0.0 if value in (None, "", "candidates") else float(value)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", help="the sweep's output folder (summary.csv and the result files)")
@@ -75,22 +81,23 @@ def main(argv=None):
             continue
         r = point_row(path)
         r.update(name=p["name"], seed=int(float(p["seed"])), bms=float(p["bms"]), mnm=float(p["mnm"]),
-                 dts=float(p.get("dts") or REFERENCE_DT_SAFETY))
+                 dts=float(p.get("dts") or REFERENCE_DT_SAFETY), reach=_reach(p.get("reach")))
         rows.append(r)
     hist_keys = [k for k in rows[0] if k.startswith("D_")] if rows else []
-    cols = ["name", "seed", "bms", "mnm", "dts", *METRICS, *hist_keys]
+    cols = ["name", "seed", "bms", "mnm", "dts", "reach", *METRICS, *hist_keys]
     with open(os.path.join(out, "model_changes.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for r in rows:
             w.writerow([r[c] if not isinstance(r[c], float) else f"{r[c]:.6g}" for c in cols])
-    key = lambda r: (r["bms"], r["mnm"], r["dts"])  # noqa: E731
-    ref = {r["seed"]: r for r in rows if key(r) == (0.0, 0.0, REFERENCE_DT_SAFETY)}
+    key = lambda r: (r["bms"], r["mnm"], r["dts"], r["reach"])  # noqa: E731
+    ref = {r["seed"]: r for r in rows if key(r) == (0.0, 0.0, REFERENCE_DT_SAFETY, 0.0)}
     variants = sorted({key(r) for r in rows})
     vrows = []
     for v in variants:
         mine = [r for r in rows if key(r) == v]
-        line = {"bms": v[0], "mnm": v[1], "dts": v[2], "seeds": " ".join(str(r["seed"]) for r in mine)}
+        line = {"bms": v[0], "mnm": v[1], "dts": v[2], "reach": v[3],
+                "seeds": " ".join(str(r["seed"]) for r in mine)}
         for m in METRICS:
             vals = np.array([r[m] for r in mine], float)
             line[f"{m}_mean"] = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
@@ -112,6 +119,8 @@ def main(argv=None):
 
 
 def _figure(rows, path):
+    key = lambda r: (r["bms"], r["mnm"], r["dts"], r["reach"])  # noqa: E731
+
     import matplotlib
 
     matplotlib.use("Agg")
@@ -119,14 +128,16 @@ def _figure(rows, path):
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
     d0 = REFERENCE_DT_SAFETY
-    styles = {(0.0, 0.0, d0): ("k", "reference"), (1.0, 0.0, d0): ("tab:red", "bond mass scaling 1"),
-              (0.0, 0.5, d0): ("tab:blue", "min node mass 0.5"),
-              (0.0, 0.0, 0.9): ("tab:green", "dt_safety 0.9"), (0.0, 0.0, 0.8): ("tab:olive", "dt_safety 0.8"),
-              (0.0, 0.0, 0.3): ("tab:purple", "dt_safety 0.3")}
+    styles = {(0.0, 0.0, d0, 0.0): ("k", "reference"), (1.0, 0.0, d0, 0.0): ("tab:red", "bond mass scaling 1"),
+              (0.0, 0.5, d0, 0.0): ("tab:blue", "min node mass 0.5"),
+              (0.0, 0.0, 0.9, 0.0): ("tab:green", "dt_safety 0.9"),
+              (0.0, 0.0, 0.8, 0.0): ("tab:olive", "dt_safety 0.8"),
+              (0.0, 0.0, 0.3, 0.0): ("tab:purple", "dt_safety 0.3"),
+              (0.0, 0.0, d0, 0.25): ("tab:orange", "dt_contact_reach 0.25")}
     seen = set()
     for r in rows:
-        v = (r["bms"], r["mnm"], r["dts"])
-        color, label = styles.get(v, ("tab:gray", f"bms {v[0]} mnm {v[1]} dt_safety {v[2]}"))
+        v = key(r)
+        color, label = styles.get(v, ("tab:gray", f"bms {v[0]} mnm {v[1]} dt_safety {v[2]} reach {v[3]}"))
         ls = {3: "-", 4: "--", 5: ":"}.get(r["seed"], "-.")
         lab = label if label not in seen else None
         seen.add(label)

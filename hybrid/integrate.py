@@ -55,7 +55,7 @@ def _estimate(model, state):
     """(critical step µs, limiter): the limiter is ``[term, component, body, point, law]``
     (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`."""
     iface = model.interface
-    rec = iface.contact_records(state.iface) if iface.active else {"count": 0}
+    rec = _reachable(model, iface.contact_records(state.iface)) if iface.active else {"count": 0}
     if model.bond_mass_scaling > 0.0 or model.dt_estimate == "lanczos":
         return _estimate_assembled(model, state, rec)
     w2 = 0.0
@@ -191,6 +191,60 @@ def _estimate_assembled(model, state, rec):
     return _critical(model, w2, rate, rec), lim
 
 
+def _reachable(model, rec):
+    """The candidate records the estimate counts.
+
+    ``[run] dt_contact_reach = f``: the records whose gap is below ``f`` times the skin, and
+    every record of a cohesive law (a bond pulls open); `_moved_past_reach` estimates again
+    before any other can close.  Absent (None): every candidate, which holds until the
+    next rebuild.
+    """
+    f = model.dt_contact_reach
+    if f is None or not rec["count"]:
+        return rec
+    iface = model.interface
+    keep = (rec["gap"] < f * iface.skin) | iface.law_is_czm[rec["law"]]
+    return _select(rec, keep)
+
+
+def _moved_past_reach(model, state):
+    """With ``dt_contact_reach = f``: whether the next step could close a record that the
+    last estimate left out.  Such a record had a gap of at least ``f skin`` (`_reachable`);
+    a gap shrinks by at most the displacement of its point plus that of its segment's ends,
+    so the estimate holds while ``2 (d + dt v_max) <= f skin``, d the largest displacement
+    of a boundary point since the estimate and ``dt v_max`` the next step's.  An estimate
+    caps the step to ``f skin / (4 v_max)`` (`_reach_cap`), so it holds for at least its
+    own step."""
+    f = model.dt_contact_reach
+    iface = model.interface
+    if f is None or not iface.active:
+        return False
+    x0 = state.timestep.get("x_est")
+    x = state.iface["x"]
+    if x0 is None or x0.shape != x.shape:
+        return True
+    from .kernels.detection import max_displacement
+
+    return 2.0 * (max_displacement(x, x0, iface.period) + state.dt * _vmax(state)) > f * iface.skin
+
+
+def _vmax(state):
+    """Largest speed of a boundary point (µm/µs)."""
+    v = state.iface["v"]
+    return float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) else 0.0
+
+
+def _reach_cap(model, state):
+    """With ``dt_contact_reach = f``: the largest step that moves no boundary point by more
+    than a quarter of ``f skin`` (half of the reach for a pair), so that a record left out
+    of the estimate cannot close within the step that follows it."""
+    f = model.dt_contact_reach
+    if f is None or not model.interface.active:
+        return np.inf
+    vmax = _vmax(state)
+    return 0.25 * f * model.interface.skin / vmax if vmax > 0 else np.inf
+
+
 def _select(rec, keep):
     """The contact records where ``keep`` (count,) bool holds."""
     out = {k: v[keep] for k, v in rec.items() if k != "count"}
@@ -265,20 +319,22 @@ def _motion_cap(model, state):
     iface = model.interface
     if not iface.active:
         return np.inf
-    v = state.iface["v"]
-    vmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) else 0.0
+    vmax = _vmax(state)
     return 0.25 * iface.skin / vmax if vmax > 0 else np.inf
 
 
 def _choose_dt(model, state):
     state.dt_critical, lim = _estimate(model, state)
+    if model.dt_contact_reach is not None and model.interface.active:
+        state.timestep["x_est"] = state.iface["x"].copy()
     _note_limit(model, state, state.dt_critical, lim)
     if model.dt_mode == "fixed":
         state.dt = model.dt_fixed
     else:
         dt = model.dt_safety * state.dt_critical
         run = model.case.run
-        cap = min(_motion_cap(model, state), run["output_interval"], run["duration"])
+        cap = min(_motion_cap(model, state), _reach_cap(model, state), run["output_interval"],
+                  run["duration"])
         state.dt = float(min(dt, cap))
     state.dt_min = min(state.dt_min, state.dt_critical)
 
@@ -335,7 +391,7 @@ def step(model, state, dt=None, profile=None):
     state.step += 1
     if prof is not None:
         prof.n += 1
-    if rebuilt and model.dt_mode == "auto":
+    if model.dt_mode == "auto" and (rebuilt or _moved_past_reach(model, state)):
         _timed(prof, "time step estimate", _choose_dt, model, state)
     elif rebuilt:
         state.dt_critical, lim = _estimate(model, state)

@@ -26,6 +26,9 @@ class Model:
     dt_safety : float
     dt_estimate : "bounds" or "lanczos" (``[run] dt_estimate``, `hybrid.integrate`)
     bond_mass_scaling : float, ``[run] bond_mass_scaling`` (0: off; `hybrid.mass_scaling`)
+    dt_contact_reach : float or None, ``[run] dt_contact_reach``: the Mohr-Coulomb springs the
+        estimate counts are those within this fraction of the skin, estimated again whenever
+        a boundary point has moved half of it (None: every candidate, at rebuilds only)
     """
 
     case: object
@@ -43,6 +46,7 @@ class Model:
     dt_safety: float = 0.5
     dt_estimate: str = "bounds"
     bond_mass_scaling: float = 0.0
+    dt_contact_reach: float | None = None
 
     def component(self, kind):
         """The component of one model kind, or None when the scene has none."""

@@ -130,7 +130,9 @@ def build_scene(case, extra_components=()):
                   dt_mode="auto" if dt == "auto" else "fixed",
                   dt_fixed=0.0 if dt == "auto" else float(dt),
                   dt_safety=float(case.run["dt_safety"]), dt_estimate=case.run["dt_estimate"],
-                  bond_mass_scaling=float(case.run["bond_mass_scaling"]))
+                  bond_mass_scaling=float(case.run["bond_mass_scaling"]),
+                  dt_contact_reach=None if case.run["dt_contact_reach"] == "candidates"
+                  else float(case.run["dt_contact_reach"]))
     state = State()
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)

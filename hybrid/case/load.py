@@ -96,7 +96,7 @@ class Case:
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
                       "gravity", "checkpoint_interval", "max_energy_error", "threads", "dt_estimate",
-                      "bond_mass_scaling"),
+                      "bond_mass_scaling", "dt_contact_reach"),
                required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
@@ -108,6 +108,7 @@ def _run(w, t):
         "dt_safety": get_real(w, t, "dt_safety", 0.5, gt=0, le=1),
         "dt_estimate": get_choice(w, t, "dt_estimate", DT_ESTIMATES, "bounds"),
         "bond_mass_scaling": get_real(w, t, "bond_mass_scaling", 0.0, ge=0.0),
+        "dt_contact_reach": _contact_reach(w, t),
         "output_interval": get_real(w, t, "output_interval", duration / 100, gt=0),
         "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
         "periodic_x": get_real(w, t, "periodic_x", None, gt=0),
@@ -116,6 +117,16 @@ def _run(w, t):
         "max_energy_error": get_real(w, t, "max_energy_error", 0.05, gt=0),
         "threads": get_int(w, t, "threads", 1, lo=1, hi=1024),
     }
+
+
+def _contact_reach(w, t):
+    """``[run] dt_contact_reach``: ``"candidates"`` (every candidate contact counted, the
+    default) or the reach as a fraction of the skin, in (0, 1]."""
+    value = t.get("dt_contact_reach", "candidates")
+    if value == "candidates":
+        return value
+    return as_real(w, "dt_contact_reach", value, gt=0.0, le=1.0,
+                   what='"candidates" or a number in (0, 1]')
 
 
 def _material(w, t):

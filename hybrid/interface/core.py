@@ -434,7 +434,8 @@ class Interface:
         ``a_share, b_share`` the factor ``1 + sqrt(w_other / w_self)`` (1 where ``w_self`` is 0)
         by which each side takes the pair's stiffness, so that the sum of the two sides' bounds
         bounds the coupled stiffness (exact for a body on a fixed one and for equal bodies);
-        ``law`` the index of each record's contact law (its ``[[contacts]]`` entry).
+        ``law`` the index of each record's contact law (its ``[[contacts]]`` entry); ``gap``
+        (µm) the signed distance of the point to its closest candidate segment (< 0 inside).
         """
         gpt = st.get("grp_pt", np.zeros(0, np.int64))
         g = len(gpt)
@@ -464,7 +465,7 @@ class Interface:
             "k_n": self.law_kn[law] * trib,
             "k_t": np.where((self.law_mu[law] > 0) | self.law_is_czm[law], self.law_kt[law], 0.0) * trib,
             "a_w": aw, "b_w": wb, "law": law,
-            "a_share": _share(aw, wb), "b_share": _share(wb, aw),
+            "a_share": _share(aw, wb), "b_share": _share(wb, aw), "gap": gap,
         })
         return rec
 

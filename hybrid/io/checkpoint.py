@@ -18,7 +18,7 @@ __all__ = ["save_checkpoint", "load_checkpoint", "write_checkpoint", "checkpoint
 #: ``[run]`` keys a resumed run may change: how long, how often it checkpoints, its guard,
 #: its step (a resume after an instability takes a smaller step) and its threads
 RESUMABLE_RUN_KEYS = ("duration", "checkpoint_interval", "max_energy_error", "dt", "dt_safety",
-                      "threads", "dt_estimate")
+                      "threads", "dt_estimate", "dt_contact_reach")
 
 
 def checkpoint_path(result_path):

@@ -1,0 +1,112 @@
+"""``[run] dt_contact_reach``: the estimate counts the Mohr-Coulomb springs that can close
+before the next estimate, not every candidate (hybrid.integrate._reachable)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hybrid
+from hybrid.case import load_case
+from hybrid.errors import CaseError
+from hybrid.integrate import _estimate, energies
+from tests.helpers import mc, rigid_case
+
+
+def _pack(reach=None, duration=0.1):
+    """Twelve rigid discs in two rows between a fixed wall and a lid pressed at 10 MPa,
+    periodic in x, thrown at each other."""
+    period = 12.3
+    bodies = [{"name": "wall", "group": "wall", "rectangle": [0.0, -2.0, period, 0.0],
+               "node_spacing": 0.25, "fixed": True},
+              {"name": "lid", "group": "lid", "rectangle": [0.0, 4.1, period, 5.1],
+               "node_spacing": 0.25, "velocity": [0.0, -2.0]}]
+    rng = np.random.default_rng(7)
+    for row in range(2):
+        for k in range(6):
+            c = [1.05 + 2.05 * k + 0.5 * row, 1.02 + 2.02 * row]
+            bodies.append({"name": f"d{row}{k}", "group": "debris", "disc": {"center": c, "radius": 1.0},
+                           "node_spacing": 0.2,
+                           "velocity": [float(rng.uniform(-2.0, 2.0)), float(rng.uniform(-2.0, 2.0))]})
+    case = rigid_case(bodies, [mc("wall", "debris"), mc("debris", "debris"), mc("lid", "debris")],
+                      duration=duration, dt_safety=0.5, output_interval=duration / 4, periodic_x=period,
+                      loads=[{"body": "lid", "force": [0.0, -10.0 * period]}])
+    if reach is not None:
+        case["run"]["dt_contact_reach"] = reach
+    return case
+
+
+def test_the_key_is_off_by_default_and_refused_outside_0_1():
+    assert load_case(_pack()).run["dt_contact_reach"] == "candidates"
+    assert load_case(_pack(0.25)).run["dt_contact_reach"] == 0.25
+    for bad in (0.0, -0.1, 1.5, "half"):
+        with pytest.raises(CaseError, match="dt_contact_reach"):
+            load_case(_pack(bad))
+
+
+def test_every_contact_that_closes_was_counted_by_the_estimate_of_its_step():
+    """The invariant the step relies on: a record closed at the end of a step (whose force
+    the step's last half kick applies) had a gap below reach x skin at the estimate that
+    set the step (so its spring was counted in it)."""
+    f = 0.25
+    sc = hybrid.build_scene(_pack(f))
+    st, iface = sc.state, sc.model.interface
+    closed_seen = 0
+    for _ in range(3000):
+        x_est = st.timestep["x_est"].copy()
+        sc.step()
+        rec = iface.contact_records(st.iface)
+        if not rec["count"]:
+            continue
+        closed = (rec["gap"] < 0.0) & ~iface.law_is_czm[rec["law"]]
+        if not closed.any():
+            continue
+        closed_seen += 1
+        x_now = st.iface["x"].copy()
+        st.iface["x"][:] = x_est
+        then = iface.contact_records(st.iface)
+        st.iface["x"][:] = x_now
+        assert np.all(then["gap"][closed] < f * iface.skin)
+    assert closed_seen > 500
+    # estimated between rebuilds, not only at them
+    assert st.timestep["counts"].sum() > 2 * st.iface["n_rebuilds"][0]
+
+
+def test_the_bound_counts_fewer_springs_and_stays_above_every_closed_one():
+    """At a state of the pack with contacts closed, the reach estimate lies between the
+    estimate of every candidate and that of the closed contacts alone."""
+    sc = hybrid.build_scene(_pack())
+    sc.step(300)
+    m, st = sc.model, sc.state
+    rec = m.interface.contact_records(st.iface)
+    assert np.sum(rec["gap"] < 0) > 5
+    dt_all = _estimate(m, st)[0]
+    dt_reach = _estimate(dataclasses.replace(m, dt_contact_reach=0.25), st)[0]
+    dt_closed = _estimate(dataclasses.replace(m, dt_contact_reach=1e-12), st)[0]
+    assert dt_all < dt_reach <= dt_closed
+
+
+def test_the_pack_runs_with_a_longer_step_and_keeps_its_energy(tmp_path):
+    res0 = hybrid.run(_pack(), out=tmp_path / "all.h5")
+    res1 = hybrid.run(_pack(0.25), out=tmp_path / "reach.h5")
+    assert res1.stats["steps"] < 0.8 * res0.stats["steps"]
+    for res in (res0, res1):
+        assert abs(energies(res.scene.model, res.scene.state)["error"]) < 1e-2
+
+
+def test_a_checkpoint_keeps_the_positions_of_the_last_estimate(tmp_path):
+    """Restored mid-way, the scene steps on bit for bit: the positions of the last estimate
+    travel with the checkpoint."""
+    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
+
+    a = hybrid.build_scene(_pack(0.25))
+    a.step(250)
+    save_checkpoint(tmp_path / "c.checkpoint", a)
+    b = load_checkpoint(tmp_path / "c.checkpoint")
+    a.step(400)
+    b.step(400)
+    assert a.state.step == b.state.step and a.state.t == b.state.t and a.state.dt == b.state.dt
+    sa, sb = a.state.arrays(), b.state.arrays()
+    assert sa.keys() == sb.keys()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k
