@@ -138,6 +138,13 @@ class Component(ABC):
         """Largest mass-proportional damping rate (1/µs) of its materials."""
         return 0.0
 
+    def boundary_acceleration_bound(self, st):
+        """Bound (µm/µs^2) on the acceleration of its boundary points at the state's forces,
+        for ``[run] dt_contact_reach`` (`hybrid.integrate._reach_cap`). Default 0: a
+        deformable body's step is bounded by its own critical step, over which its points
+        move by its velocities and by displacements of the order of its elastic ones."""
+        return 0.0
+
     def bulk_omega2_change(self, st):
         """Bound (1/µs^2) on how much the bulk's ``omega2_bulk`` has grown at the state's
         deformation (the tangent of a hyperelastic material under large strain,

@@ -164,7 +164,7 @@ def _estimate_assembled(model, state, rec):
     """
     w2_bonded, coupled, where = _bonded_part(model, state)
     lim = np.full(5, -1, np.int64)
-    mc = _select(rec, ~state.iface["grp_skip"]) if rec["count"] else rec
+    mc = _select(rec, ~rec["skip"]) if rec["count"] else rec
     best = (-1.0, -1, 0.0, 0.0)  # (total, component, its Mohr-Coulomb part, its stiffening)
     rate = 0.0
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
@@ -194,27 +194,27 @@ def _estimate_assembled(model, state, rec):
 def _reachable(model, rec):
     """The candidate records the estimate counts.
 
-    ``[run] dt_contact_reach = f``: the records whose gap is below ``f`` times the skin, and
-    every record of a cohesive law (a bond pulls open); `_moved_past_reach` estimates again
-    before any other can close.  Absent (None): every candidate, which holds until the
-    next rebuild.
+    ``[run] dt_contact_reach = f``: the records whose gap is below ``f`` times the skin,
+    those in contact at the last force evaluation (``closed``), and every record of a
+    cohesive law (a bond pulls open); `_moved_past_reach` estimates again before any other
+    can close.  Absent (None): every candidate, which holds until the next rebuild.
     """
     f = model.dt_contact_reach
     if f is None or not rec["count"]:
         return rec
     iface = model.interface
-    keep = (rec["gap"] < f * iface.skin) | iface.law_is_czm[rec["law"]]
+    keep = (rec["gap"] < f * iface.skin) | rec["closed"] | iface.law_is_czm[rec["law"]]
     return _select(rec, keep)
 
 
 def _moved_past_reach(model, state):
     """With ``dt_contact_reach = f``: whether the next step could close a record that the
     last estimate left out.  Such a record had a gap of at least ``f skin`` (`_reachable`);
-    a gap shrinks by at most the displacement of its point plus that of its segment's ends,
-    so the estimate holds while ``2 (d + dt v_max) <= f skin``, d the largest displacement
-    of a boundary point since the estimate and ``dt v_max`` the next step's.  An estimate
-    caps the step to ``f skin / (4 v_max)`` (`_reach_cap`), so it holds for at least its
-    own step."""
+    a gap shrinks by at most the displacement of its point plus that of its segment's
+    ends, so the estimate holds while ``2 (d + s) <= f skin``, d the largest displacement of
+    a boundary point since the estimate and s a bound on the next step's (`_next_drift`).
+    An estimate caps the step so that ``s <= f skin / 4`` (`_reach_cap`): it holds for at
+    least its own step."""
     f = model.dt_contact_reach
     iface = model.interface
     if f is None or not iface.active:
@@ -225,7 +225,15 @@ def _moved_past_reach(model, state):
         return True
     from .kernels.detection import max_displacement
 
-    return 2.0 * (max_displacement(x, x0, iface.period) + state.dt * _vmax(state)) > f * iface.skin
+    v, a = _vmax(state), _amax(model, state)
+    return 2.0 * (max_displacement(x, x0, iface.period) + _next_drift(state.dt, state.dt, v, a)) > f * iface.skin
+
+
+def _next_drift(h, h_prev, v, a):
+    """Bound on a boundary point's displacement over the next step of ``h`` (µm): its drift
+    velocity is the last one, ``v`` (the half step's, `Interface.gather_kinematics`), plus
+    the two half kicks ``(h_prev + h) / 2`` at the current forces' acceleration ``a``."""
+    return h * (v + max(h, h_prev) * a)
 
 
 def _vmax(state):
@@ -234,15 +242,27 @@ def _vmax(state):
     return float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) else 0.0
 
 
+def _amax(model, state):
+    """Bound on the acceleration of a boundary point (µm/µs^2) at the current forces."""
+    return max((c.boundary_acceleration_bound(cs) for c, cs in zip(model.components, state.comp)),
+               default=0.0)
+
+
 def _reach_cap(model, state):
-    """With ``dt_contact_reach = f``: the largest step that moves no boundary point by more
-    than a quarter of ``f skin`` (half of the reach for a pair), so that a record left out
+    """With ``dt_contact_reach = f``: the largest step whose drift (`_next_drift`) stays
+    within a quarter of ``f skin`` (half of the reach for a pair), so that a record left out
     of the estimate cannot close within the step that follows it."""
     f = model.dt_contact_reach
     if f is None or not model.interface.active:
         return np.inf
-    vmax = _vmax(state)
-    return 0.25 * f * model.interface.skin / vmax if vmax > 0 else np.inf
+    c = 0.25 * f * model.interface.skin
+    v, a = _vmax(state), _amax(model, state)
+    if a > 0.0:
+        h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # h v + h^2 a = c
+        if np.isfinite(state.dt) and state.dt > h:  # the kick of the step before counts too
+            h = min(h, c / (v + state.dt * a))
+        return h
+    return c / v if v > 0 else np.inf
 
 
 def _select(rec, keep):
@@ -324,8 +344,11 @@ def _motion_cap(model, state):
 
 
 def _choose_dt(model, state):
+    f = model.dt_contact_reach
+    if f is not None and model.interface.active:
+        _refresh_candidates(model, state, f)
     state.dt_critical, lim = _estimate(model, state)
-    if model.dt_contact_reach is not None and model.interface.active:
+    if f is not None and model.interface.active:
         state.timestep["x_est"] = state.iface["x"].copy()
     _note_limit(model, state, state.dt_critical, lim)
     if model.dt_mode == "fixed":
@@ -337,6 +360,20 @@ def _choose_dt(model, state):
                   run["duration"])
         state.dt = float(min(dt, cap))
     state.dt_min = min(state.dt_min, state.dt_critical)
+
+
+def _refresh_candidates(model, state, f):
+    """With ``dt_contact_reach = f``: rebuild the candidate lists before an estimate once a
+    boundary point has moved ``(1 - f) skin / 2`` since the last rebuild.  A pair outside the
+    lists was at least a skin apart at that rebuild; with this, it has closed in by at most
+    ``(1 - f) skin`` at the estimate and by ``f skin`` more before the next one
+    (`_moved_past_reach`), so it cannot touch while the estimate, which does not count it,
+    holds."""
+    from .kernels.detection import max_displacement
+
+    iface, si = model.interface, state.iface
+    if len(si.get("x_ref", ())) and 2.0 * max_displacement(si["x"], si["x_ref"], iface.period) > (1.0 - f) * iface.skin:
+        iface.rebuild(si)
 
 
 def _forces(model, state, dt, prof=None):

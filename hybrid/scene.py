@@ -131,7 +131,8 @@ def build_scene(case, extra_components=()):
                   dt_fixed=0.0 if dt == "auto" else float(dt),
                   dt_safety=float(case.run["dt_safety"]), dt_estimate=case.run["dt_estimate"],
                   bond_mass_scaling=float(case.run["bond_mass_scaling"]),
-                  dt_contact_reach=None if case.run["dt_contact_reach"] == "candidates"
+                  # a fixed step is never estimated again: its estimates keep every candidate
+                  dt_contact_reach=None if case.run["dt_contact_reach"] == "candidates" or dt != "auto"
                   else float(case.run["dt_contact_reach"]))
     state = State()
     state.comp = comp_states

@@ -206,6 +206,11 @@ class WearProbe:
             gone = np.concatenate(done)
             self.removed[gone] = True
             state.ledger["removed"] += model.interface.deactivate_bodies(state.iface, gone)
+            if model.dt_contact_reach is not None and model.dt_mode == "auto":
+                # the rebuild may list pairs the last estimate did not see: estimate again
+                from .integrate import _choose_dt
+
+                _choose_dt(model, state)
 
 
 def _nanmean(z):

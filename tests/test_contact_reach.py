@@ -44,32 +44,80 @@ def test_the_key_is_off_by_default_and_refused_outside_0_1():
             load_case(_pack(bad))
 
 
-def test_every_contact_that_closes_was_counted_by_the_estimate_of_its_step():
-    """The invariant the step relies on: a record closed at the end of a step (whose force
-    the step's last half kick applies) had a gap below reach x skin at the estimate that
-    set the step (so its spring was counted in it)."""
+def test_every_contact_that_closes_was_counted_by_the_estimate_of_its_step(monkeypatch):
+    """The invariant the step relies on: a record in contact at the end of a step (whose
+    force the step's last half kick applies) was among the records counted by the
+    estimate that set the step, new candidates of a rebuild included."""
+    import hybrid.integrate as integrate
+
+    counted = {}
+    inner = integrate._reachable
+
+    def recording(model, rec):
+        out = inner(model, rec)
+        counted["keys"] = set(zip(out["a_point"].tolist(), out["b_body"].tolist())) if out["count"] else set()
+        return out
+
+    monkeypatch.setattr(integrate, "_reachable", recording)
     f = 0.25
     sc = hybrid.build_scene(_pack(f))
     st, iface = sc.state, sc.model.interface
     closed_seen = 0
     for _ in range(3000):
-        x_est = st.timestep["x_est"].copy()
+        keys = counted["keys"]
         sc.step()
         rec = iface.contact_records(st.iface)
         if not rec["count"]:
             continue
-        closed = (rec["gap"] < 0.0) & ~iface.law_is_czm[rec["law"]]
+        closed = rec["closed"] & ~iface.law_is_czm[rec["law"]]
         if not closed.any():
             continue
         closed_seen += 1
-        x_now = st.iface["x"].copy()
-        st.iface["x"][:] = x_est
-        then = iface.contact_records(st.iface)
-        st.iface["x"][:] = x_now
-        assert np.all(then["gap"][closed] < f * iface.skin)
+        now = set(zip(rec["a_point"][closed].tolist(), rec["b_body"][closed].tolist()))
+        assert now <= keys, now - keys
     assert closed_seen > 500
     # estimated between rebuilds, not only at them
     assert st.timestep["counts"].sum() > 2 * st.iface["n_rebuilds"][0]
+
+
+def test_a_body_at_rest_under_a_load_does_not_step_through_a_wall():
+    """No spring within reach and no velocity: the step is still capped by the load's
+    acceleration (the drift of the next step), so the disc lands on the wall."""
+    bodies = [{"name": "wall", "group": "wall", "rectangle": [-3.0, -2.0, 3.0, 0.0], "node_spacing": 0.25,
+               "fixed": True},
+              {"name": "disc", "group": "debris", "disc": {"center": [0.0, 1.03], "radius": 1.0},
+               "node_spacing": 0.2}]
+    case = rigid_case(bodies, [mc("wall", "debris")], duration=0.2, dt_safety=0.5, output_interval=0.05,
+                      loads=[{"body": "disc", "force": [0.0, -20.0]}])
+    case["run"]["dt_contact_reach"] = 0.25
+    sc = hybrid.build_scene(case)
+    iface = sc.model.interface
+    deepest = 0.0
+    while sc.state.t < 0.2:
+        sc.step()
+        rec = iface.contact_records(sc.state.iface)
+        deepest = min(deepest, float(rec["gap"].min()) if rec["count"] else 0.0)
+        assert sc.state.comp[0]["q"][1, 1] > 0.5, "the disc went through the wall"
+    assert -0.05 < deepest < 0.0  # it landed, and rests on the wall
+
+
+def test_the_assembled_estimate_takes_the_reach():
+    from tests.io.cases import deformable_case
+
+    case = deformable_case()
+    case["run"]["dt_estimate"] = "lanczos"
+    base = hybrid.build_scene(case)
+    case["run"]["dt_contact_reach"] = 0.25
+    sc = hybrid.build_scene(case)
+    assert sc.model.dt_contact_reach == 0.25
+    sc.step(20)
+    assert sc.state.dt_critical >= base.state.dt_critical
+
+
+def test_a_fixed_step_keeps_every_candidate():
+    case = _pack(0.25)
+    case["run"]["dt"] = 1e-5
+    assert hybrid.build_scene(case).model.dt_contact_reach is None
 
 
 def test_the_bound_counts_fewer_springs_and_stays_above_every_closed_one():
@@ -110,3 +158,23 @@ def test_a_checkpoint_keeps_the_positions_of_the_last_estimate(tmp_path):
     assert sa.keys() == sb.keys()
     for k in sa:
         assert np.array_equal(sa[k], sb[k]), k
+
+
+def test_an_estimate_rebuilds_the_lists_once_points_have_moved_past_what_the_reach_allows():
+    """A pair outside the lists was a skin apart at the last rebuild: the estimate rebuilds
+    them first once a point has moved (1 - f) skin / 2 since, so that no pair outside them
+    can close before the next estimate."""
+    from hybrid.integrate import _choose_dt
+
+    f = 0.25
+    sc = hybrid.build_scene(_pack(f))
+    st, iface = sc.state, sc.model.interface
+    n0 = int(st.iface["n_rebuilds"][0])
+    st.iface["x_ref"][:] = st.iface["x"]
+    st.iface["x_ref"][0, 1] -= 0.49 * (1.0 - f) * iface.skin  # as if point 0 had moved this far
+    _choose_dt(sc.model, st)
+    assert int(st.iface["n_rebuilds"][0]) == n0
+    st.iface["x_ref"][0, 1] -= 0.02 * (1.0 - f) * iface.skin
+    _choose_dt(sc.model, st)
+    assert int(st.iface["n_rebuilds"][0]) == n0 + 1
+    assert np.array_equal(st.iface["x_ref"], st.iface["x"])

@@ -435,7 +435,10 @@ class Interface:
         by which each side takes the pair's stiffness, so that the sum of the two sides' bounds
         bounds the coupled stiffness (exact for a body on a fixed one and for equal bodies);
         ``law`` the index of each record's contact law (its ``[[contacts]]`` entry); ``gap``
-        (µm) the signed distance of the point to its closest candidate segment (< 0 inside).
+        (µm) the signed distance of the point to its closest candidate segment (< 0 inside);
+        ``skip`` the records held by an intact bond; ``closed`` those in contact at the last
+        force evaluation (its depth, or its penetration history, > 0: at a reflex vertex a
+        point in contact may lie on the outer side of its closest segment's line).
         """
         gpt = st.get("grp_pt", np.zeros(0, np.int64))
         g = len(gpt)
@@ -466,6 +469,9 @@ class Interface:
             "k_t": np.where((self.law_mu[law] > 0) | self.law_is_czm[law], self.law_kt[law], 0.0) * trib,
             "a_w": aw, "b_w": wb, "law": law,
             "a_share": _share(aw, wb), "b_share": _share(wb, aw), "gap": gap,
+            "skip": st["grp_skip"].copy() if "grp_skip" in st else np.zeros(g, bool),
+            "closed": (st["grp_hist"][:, MC_HIST_PEN] > 0.0) | (st["grp_gap"] < 0.0)
+            if "grp_hist" in st else np.zeros(g, bool),
         })
         return rec
 

@@ -238,6 +238,21 @@ class RigidComponent(Component):
     def add_boundary_forces(self, st, f):
         rigid_scatter(st["q"], self.pt_body, self.pt_r0, f, st["f_if"])
 
+    def boundary_acceleration_bound(self, st):
+        """Largest acceleration of a boundary point (µm/µs^2) at the current forces: per free
+        body ``|a| + |alpha| r_max + omega^2 r_max`` (translation, angular acceleration and
+        the centripetal part), r_max its farthest point from its centre; imposed DOFs 0."""
+        if self.n_bodies == 0 or len(self.pt_body) == 0:
+            return 0.0
+        r = getattr(self, "_r_max", None)
+        if r is None:
+            r = self._r_max = np.zeros(self.n_bodies)
+            np.maximum.at(r, self.pt_body, np.hypot(self.pt_r0[:, 0], self.pt_r0[:, 1]))
+        f = st["f_if"] + st["f_ext"] + st["f_damp"]
+        a = np.where(st["imposed"], 0.0, f / self.mass)
+        w = st["u"][:, 2]
+        return float(np.max(np.hypot(a[:, 0], a[:, 1]) + (np.abs(a[:, 2]) + w * w) * r))
+
     # ------------------------------------------------------------------------------
     def damping_rate(self):
         return max(float(self.damping.max()) if len(self.damping) else 0.0, self.damper_rate)
