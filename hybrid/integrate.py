@@ -255,14 +255,7 @@ def _reach_cap(model, state):
     f = model.dt_contact_reach
     if f is None or not model.interface.active:
         return np.inf
-    c = 0.25 * f * model.interface.skin
-    v, a = _vmax(state), _amax(model, state)
-    if a > 0.0:
-        h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # h v + h^2 a = c
-        if np.isfinite(state.dt) and state.dt > h:  # the kick of the step before counts too
-            h = min(h, c / (v + state.dt * a))
-        return h
-    return c / v if v > 0 else np.inf
+    return _drift_cap(model, state, 0.25 * f * model.interface.skin)
 
 
 def _select(rec, keep):
@@ -335,12 +328,25 @@ def limit_text(model, lim):
 
 
 def _motion_cap(model, state):
-    """Largest step that moves no boundary point by more than a quarter of the skin."""
+    """Largest step whose drift (`_next_drift`: velocity and acceleration) moves no boundary
+    point by more than a quarter of the skin."""
     iface = model.interface
     if not iface.active:
         return np.inf
-    vmax = _vmax(state)
-    return 0.25 * iface.skin / vmax if vmax > 0 else np.inf
+    return _drift_cap(model, state, 0.25 * iface.skin)
+
+
+def _drift_cap(model, state, c):
+    """The largest step ``h`` whose drift bound ``h (v + max(h, h_prev) a)`` is at most ``c``
+    (µm), v and a the largest speed and acceleration bound of a boundary point (`_vmax`,
+    `_amax`), h_prev the current step."""
+    v, a = _vmax(state), _amax(model, state)
+    if a > 0.0:
+        h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # h v + h^2 a = c
+        if np.isfinite(state.dt) and state.dt > h:  # the kick of the step before counts too
+            h = min(h, c / (v + state.dt * a))
+        return h
+    return c / v if v > 0 else np.inf
 
 
 def _choose_dt(model, state):

@@ -80,20 +80,24 @@ def test_every_contact_that_closes_was_counted_by_the_estimate_of_its_step(monke
     assert st.timestep["counts"].sum() > 2 * st.iface["n_rebuilds"][0]
 
 
-def test_a_body_at_rest_under_a_load_does_not_step_through_a_wall():
-    """No spring within reach and no velocity: the step is still capped by the load's
-    acceleration (the drift of the next step), so the disc lands on the wall."""
+@pytest.mark.parametrize("reach, gap", [(None, 0.3), (0.25, 0.03), (0.25, 0.3)])
+def test_a_body_at_rest_under_a_load_does_not_step_through_a_wall(reach, gap):
+    """No spring to bound the step and no velocity: the step is still capped by the load's
+    acceleration (the drift of the next step), so the disc lands on the wall, with every
+    candidate counted (the gap beyond the skin) as with the reach."""
     bodies = [{"name": "wall", "group": "wall", "rectangle": [-3.0, -2.0, 3.0, 0.0], "node_spacing": 0.25,
                "fixed": True},
-              {"name": "disc", "group": "debris", "disc": {"center": [0.0, 1.03], "radius": 1.0},
+              {"name": "disc", "group": "debris", "disc": {"center": [0.0, 1.0 + gap], "radius": 1.0},
                "node_spacing": 0.2}]
-    case = rigid_case(bodies, [mc("wall", "debris")], duration=0.2, dt_safety=0.5, output_interval=0.05,
+    case = rigid_case(bodies, [mc("wall", "debris")], duration=0.3, dt_safety=0.5, output_interval=0.05,
                       loads=[{"body": "disc", "force": [0.0, -20.0]}])
-    case["run"]["dt_contact_reach"] = 0.25
+    if reach is not None:
+        case["run"]["dt_contact_reach"] = reach
     sc = hybrid.build_scene(case)
     iface = sc.model.interface
+    assert gap > iface.skin or reach is not None
     deepest = 0.0
-    while sc.state.t < 0.2:
+    while sc.state.t < 0.3:
         sc.step()
         rec = iface.contact_records(sc.state.iface)
         deepest = min(deepest, float(rec["gap"].min()) if rec["count"] else 0.0)
