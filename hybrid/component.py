@@ -140,7 +140,7 @@ class Component(ABC):
 
     def boundary_acceleration_bound(self, st):
         """Bound (µm/µs^2) on the acceleration of its boundary points at the state's forces,
-        for ``[run] dt_contact_reach`` (`hybrid.integrate._reach_cap`). Default 0: a
+        for ``[run] dt_contact_reach`` (`hybrid.integrate._motion_cap`). Default 0: a
         deformable body's step is bounded by its own critical step, over which its points
         move by its velocities and by displacements of the order of its elastic ones."""
         return 0.0

@@ -213,7 +213,7 @@ def _moved_past_reach(model, state):
     a gap shrinks by at most the displacement of its point plus that of its segment's
     ends, so the estimate holds while ``2 (d + s) <= f skin``, d the largest displacement of
     a boundary point since the estimate and s a bound on the next step's (`_next_drift`).
-    An estimate caps the step so that ``s <= f skin / 4`` (`_reach_cap`): it holds for at
+    An estimate caps the step so that ``s <= f skin / 4`` (`_motion_cap`): it holds for at
     least its own step."""
     f = model.dt_contact_reach
     iface = model.interface
@@ -246,16 +246,6 @@ def _amax(model, state):
     """Bound on the acceleration of a boundary point (µm/µs^2) at the current forces."""
     return max((c.boundary_acceleration_bound(cs) for c, cs in zip(model.components, state.comp)),
                default=0.0)
-
-
-def _reach_cap(model, state):
-    """With ``dt_contact_reach = f``: the largest step whose drift (`_next_drift`) stays
-    within a quarter of ``f skin`` (half of the reach for a pair), so that a record left out
-    of the estimate cannot close within the step that follows it."""
-    f = model.dt_contact_reach
-    if f is None or not model.interface.active:
-        return np.inf
-    return _drift_cap(model, state, 0.25 * f * model.interface.skin)
 
 
 def _select(rec, keep):
@@ -329,11 +319,14 @@ def limit_text(model, lim):
 
 def _motion_cap(model, state):
     """Largest step whose drift (`_next_drift`: velocity and acceleration) moves no boundary
-    point by more than a quarter of the skin."""
+    point by more than a quarter of the skin; with ``dt_contact_reach = f``, of ``f`` times
+    that (half of the reach for a pair), so that a record the estimate left out cannot
+    close within the step that follows it (`_moved_past_reach`)."""
     iface = model.interface
     if not iface.active:
         return np.inf
-    return _drift_cap(model, state, 0.25 * iface.skin)
+    f = model.dt_contact_reach
+    return _drift_cap(model, state, 0.25 * iface.skin * (1.0 if f is None else f))
 
 
 def _drift_cap(model, state, c):
@@ -342,7 +335,7 @@ def _drift_cap(model, state, c):
     `_amax`), h_prev the current step."""
     v, a = _vmax(state), _amax(model, state)
     if a > 0.0:
-        h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # h v + h^2 a = c
+        h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # _next_drift(h, h, v, a) = c
         if np.isfinite(state.dt) and state.dt > h:  # the kick of the step before counts too
             h = min(h, c / (v + state.dt * a))
         return h
@@ -362,8 +355,7 @@ def _choose_dt(model, state):
     else:
         dt = model.dt_safety * state.dt_critical
         run = model.case.run
-        cap = min(_motion_cap(model, state), _reach_cap(model, state), run["output_interval"],
-                  run["duration"])
+        cap = min(_motion_cap(model, state), run["output_interval"], run["duration"])
         state.dt = float(min(dt, cap))
     state.dt_min = min(state.dt_min, state.dt_critical)
 
