@@ -233,3 +233,8 @@ class Component(ABC):
         """Where the material is inverted (a phrase for the guard's message), or None when
         no point is inverted any more (the flag came from a non-finite state)."""
         return None
+
+    def frame_inversion(self, st):
+        """Where the body is inverted by a check too costly for every step (a phrase for the
+        guard's message), or None; called once per frame.  Default: nothing to check."""
+        return None

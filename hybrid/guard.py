@@ -3,7 +3,8 @@
 Three triggers, checked by the runner (``hybrid.runner.run``):
 
 - an inverted element (FEM, J <= 0) or meshfree Gauss point, read from the components'
-  flags after every step (a few integer reads);
+  flags after every step (a few integer reads); linear-elastic FEM elements, whose force
+  kernel computes no J, are checked at every frame;
 - a NaN or Inf in any array of the state, scanned at every frame;
 - an energy balance error above ``[run] max_energy_error`` (default 5 %), at every frame.
 
@@ -105,7 +106,8 @@ def check_step(model, state):
 
 
 def check_frame(model, state, energy, max_error, was_over=False, last=False):
-    """Raise `InstabilityError` on a non-finite state, or on an energy balance error above
+    """Raise `InstabilityError` on a non-finite state, an inverted linear-elastic element
+    (`Component.frame_inversion`), or on an energy balance error above
     ``max_error`` (a fraction; ``energy`` is ``hybrid.integrate.energies``) at this frame
     and at the frame before (``was_over``), or at the run's ``last`` frame.
 
@@ -119,6 +121,10 @@ def check_frame(model, state, energy, max_error, was_over=False, last=False):
     bool : this frame is over the limit
     """
     _check_finite(model, state)
+    for comp, cs in zip(model.components, state.comp):
+        where = comp.frame_inversion(cs)
+        if where is not None:
+            _fail(model, state, where)
     err = energy.get("error", 0.0)
     over = not np.isfinite(err) or abs(err) > max_error
     if over and (was_over or last):

@@ -225,6 +225,28 @@ def test_guard_names_an_inverted_point(model):
     assert ("Gauss point" in msg) if model == "meshfree" else ("element" in msg)
 
 
+def test_guard_stops_an_inverted_linear_elastic_element_at_a_frame():
+    """A linear-elastic element flags nothing in its force kernel (the small-strain law goes
+    on through J = 0): the frame check finds it and names it; an unfolded mesh passes."""
+    from hybrid.guard import check_frame
+    from hybrid.integrate import energies
+
+    case = _stretched_scene("fem")
+    case["materials"]["co"]["model"] = "linear-elastic"
+    sc = hybrid.build_scene(case)
+    comp, cs = sc.model.components[0], sc.state.comp[0]
+    sc.step()
+    check_frame(sc.model, sc.state, energies(sc.model, sc.state), 0.05)  # sound: no error
+    x = comp.node_X
+    fold = x[:, 0] > 1.4
+    cs["node_x"][fold, 0] += 2.8 - 2 * x[fold, 0]  # a mirror: J < 0 beyond x = 1.4
+    with pytest.raises(InstabilityError) as e:
+        check_frame(sc.model, sc.state, {"error": 0.0}, 0.05)
+    msg = str(e.value)
+    assert "inverted" in msg and "linear-elastic" in msg and "body 'a'" in msg and "element" in msg
+    assert "neo-hookean" in msg
+
+
 def test_guard_names_a_non_finite_node():
     from hybrid.guard import check_frame
     from hybrid.integrate import energies

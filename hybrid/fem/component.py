@@ -400,6 +400,30 @@ class FemComponent(Component):
                         f"{self.describe_row(int(nodes[bad[0], 0]))}")
         return None
 
+    def frame_inversion(self, st):
+        """The first inverted linear-elastic element (J <= 0 of the displaced mesh), once per
+        frame.  The small-strain law has no singularity at J = 0 and goes on through it, but
+        the mesh then overlaps itself and its boundary folds: the contacts on it, and the
+        law itself (strains of order one), no longer describe the body.  Neo-Hookean
+        elements are flagged by their force kernel at every step (`inverted`)."""
+        x = st["node_x"]
+        for g in self.groups:
+            if g["nonlinear"]:
+                continue
+            nodes, dNdX = g["nodes"], g["dNdX"]
+            u = x[nodes] - self.node_X[nodes]
+            F = np.einsum("eai,eqaj->eqij", u, dNdX) + np.eye(2)
+            J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+            bad = np.flatnonzero(np.any(J <= 0.0, axis=1))
+            if len(bad):
+                e = int(bad[0])
+                return (f"FEM element inverted (J = {float(J[e].min()):.3g} <= 0) in linear-elastic "
+                        f"material: element {e}, at {self.describe_row(int(nodes[e, 0]))}, "
+                        f"{len(bad)} elements in all; the small-strain law is far outside its range "
+                        "(strains of order one): a material of model = \"neo-hookean\" follows "
+                        "large strains")
+        return None
+
     # ----------------------------------------------------------------- output
     def energies(self, st):
         """``(kinetic, elastic)`` in µJ/m."""
