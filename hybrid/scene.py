@@ -52,8 +52,9 @@ def _all_bodies(case):
         from .generate import expand
 
         rng = np.random.default_rng(case.run["seed"])
-        for gen in case.generators:
-            bodies.extend(expand(gen, case.run, rng))
+        for i, gen in enumerate(case.generators):
+            # the user's table of a generated body, for the messages of the components
+            bodies.extend(dict(b, table=f"generators[{i}] (body {b['name']!r})") for b in expand(gen, case.run, rng))
     return bodies
 
 

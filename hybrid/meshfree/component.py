@@ -42,6 +42,15 @@ def _cache_key(shape, spacing, options, period):
     return (rel.tobytes(), float(spacing), tuple(sorted(options.items()))), v[0]
 
 
+
+def _coarsening_hint(opts):
+    """More words for a table that cannot be built from a coarsened interior."""
+    if opts["coarsening"] <= 1.0:
+        return ""
+    return (f" (with coarsening = {opts['coarsening']:g} the nearest neighbours of a contour node lie "
+            f"along the contour, so {opts['support_nodes']} support nodes may not surround it: "
+            "support_nodes = 12 builds the wear cells' grains at coarsening 2 to 4)")
+
 class MeshfreeComponent(Component):
     """All meshfree grains of a scene (the body protocol of docs/architecture.md).
 
@@ -106,7 +115,7 @@ class MeshfreeComponent(Component):
         self.vc_error = np.zeros((nb, 2))  # integration-consistency error before / after, µm
         parts, cache, use32, body_info, vel = [], {}, True, {}, []
         for k, (gi, body) in enumerate(bodies):
-            table = f"bodies[{gi}]"
+            table = body.get("table", f"bodies[{gi}]")
             opts = body["options"]
             use32 &= opts["table_dtype"] == "float32"
             mat = materials[body["material"]]
@@ -133,9 +142,11 @@ class MeshfreeComponent(Component):
                     if key is not None:
                         cache[key[0]] = (t, key[1])
             except ValueError as exc:  # a singular MLS moment, ...: known once the tables are built
-                raise CaseError(f"cannot build the meshfree tables: {exc}", table=table, key="node_spacing", value=h) from None
+                raise CaseError(f"cannot build the meshfree tables: {exc}{_coarsening_hint(opts)}", table=table,
+                                key="node_spacing", value=h) from None
             if (t["area"] <= 0).any():  # the nodes' areas come from the tables built here
-                raise CaseError("a node gets no mass (raise support_nodes)", table=table, key="node_spacing", value=h)
+                raise CaseError(f"a node gets no mass (raise support_nodes){_coarsening_hint(opts)}", table=table,
+                                key="node_spacing", value=h)
             self.vc_error[k] = t["vc_before"], t["vc_after"]
             parts.append(t)
             body_info[body["name"]] = (k, h, lo, hi)
@@ -154,7 +165,8 @@ class MeshfreeComponent(Component):
                 self.mass_redistribution[:] = raise_light_nodes(self.node_mass, self.node_X, self.body_node, floor)
             except FloorError as exc:
                 k = exc.grain
-                raise CaseError(str(exc), table=f"bodies[{int(self.body_index[k])}]", key="options.min_node_mass",
+                raise CaseError(str(exc), table=bodies[k][1].get("table", f"bodies[{int(self.body_index[k])}]"),
+                                key="options.min_node_mass",
                                 value=float(floor[k])) from None
         self.node_inv_mass = 1.0 / self.node_mass
         self.node_damping = np.repeat(self.body_damp, np.diff(self.body_node))

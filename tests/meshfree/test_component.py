@@ -180,3 +180,23 @@ def test_component_energy_ledger_balances(kind):
     ext, diss = st["work"]
     assert ext != 0.0 and diss > 0.0
     assert abs(kin + ela + diss - ext) < 1e-2 * abs(ext)
+
+
+def test_a_generated_grain_that_cannot_be_built_is_named_by_its_generator():
+    """The wear demo's matrix coarsened at the default support: a node gets no mass; the
+    message names the generator and its body (not an index of bodies[] the user never
+    wrote) and the support that builds it; with that support the scene builds."""
+    import hybrid
+    from hybrid.study._error_metric import demo_case
+
+    t = demo_case(0.25, 0.5, 0.9, seed=3)
+    gen = next(g for g in t["generators"] if g["kind"] == "voronoi-matrix")
+    k = t["generators"].index(gen)
+    gen["options"] = {"coarsening": 2.0}
+    with pytest.raises(CaseError) as e:
+        hybrid.build_scene(t)
+    msg = str(e.value)
+    assert f"generators[{k}] (body 'grains_" in msg and "bodies[" not in msg
+    assert "support_nodes = 12" in msg
+    gen["options"]["support_nodes"] = 12
+    hybrid.build_scene(t)
