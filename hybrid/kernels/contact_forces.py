@@ -270,9 +270,10 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
         ly = x[b, 1] - x[a, 1]
         lseg = np.sqrt(lx * lx + ly * ly)
         s2 = -1
-        beta = dbeta = xi2 = d2 = 0.0
+        beta = dbeta = xi2 = d2 = g2x = g2y = w2a = w2b = 0.0
         if not grp_vtx[g]:
-            s2, beta, dbeta, _, xi2, d2 = corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, grp_gap[g], period)
+            s2, beta, dbeta, _, xi2, d2, g2x, g2y, w2a, w2b = corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi,
+                                                                           grp_gap[g], period)
         ls = _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, period,
                                 grp_vtx[g], nx, ny, pen, q * (1.0 - beta), scratch)
         if s2 >= 0:
@@ -283,20 +284,20 @@ def mohr_coulomb_forces(dt, x, v, seg, seg_of_a, seg_of_b, seg_half0, pt_weight,
             l2 = _tributary_couples(f, x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2,
                                     period, False, t2y, -t2x, pen, q * beta, scratch)
             c = q * (l2 - ls) * dbeta
-            n2x = t2y
-            n2y = -t2x
-            # grad d = (-n on i, (1 - xi) n on a, xi n on b); the same for d2 with s2
+            # grad d = (-n on i, (1 - xi) n on a, xi n on b); grad d2 = (g2 on i, -w2a g2 on
+            # a2, -w2b g2 on b2): below the line of s2 g2 = -n2 and (w2a, w2b) = (1 - xi2,
+            # xi2), beyond V's normal to s2 g2 points from V to i and V takes it all
             r = d2 / (pen * pen)
-            f[i, 0] -= c * (-n2x / pen + r * nx)
-            f[i, 1] -= c * (-n2y / pen + r * ny)
+            f[i, 0] -= c * (g2x / pen + r * nx)
+            f[i, 1] -= c * (g2y / pen + r * ny)
             f[a, 0] += c * r * (1.0 - xi) * nx
             f[a, 1] += c * r * (1.0 - xi) * ny
             f[b, 0] += c * r * xi * nx
             f[b, 1] += c * r * xi * ny
-            f[a2, 0] -= c * (1.0 - xi2) * n2x / pen
-            f[a2, 1] -= c * (1.0 - xi2) * n2y / pen
-            f[b2, 0] -= c * xi2 * n2x / pen
-            f[b2, 1] -= c * xi2 * n2y / pen
+            f[a2, 0] += c * w2a * g2x / pen
+            f[a2, 1] += c * w2a * g2y / pen
+            f[b2, 0] += c * w2b * g2x / pen
+            f[b2, 1] += c * w2b * g2y / pen
     energy[0] = stored
     for g in range(ng):
         body_contact_len[pt_body[grp_pt[g]]] = 0.0

@@ -227,21 +227,26 @@ def tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, xi, lseg, 
 @njit(cache=True, inline="always")
 def corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, gap, period):
     """The blend of a contact on face s with the face beyond its nearer end, when that end
-    is a convex corner V and point i, inside, is behind both faces (docs/physics.md section
-    3, "The bisector of a convex corner").
+    is a convex corner V and point i is inside (docs/physics.md section 3, "The bisector of
+    a convex corner").
 
     The closest face changes at the corner's bisector, where the depth is continuous but
-    the tributary is not (its tangent and its clipping belong to the face).  With d and d2
-    the depths below s and below the other face s2 (d2 >= d: s is the closer), u = d2 / d - 1
-    and ``beta = (1 - S(u)) / 2``, S the C2 step 10 u^3 - 15 u^4 + 6 u^5 (1/2 at the
-    bisector, 0 from d2 = 2 d on), the tributary is ``(1 - beta) l_s + beta l_s2``: the same
-    from both sides at the bisector.
+    the tributary is not (its tangent and its clipping belong to the face).  With d the
+    depth below s and d2 the distance to the other face s2 (d2 >= d: s is the closer),
+    u = d2 / d - 1 and ``beta = (1 - S(u)) / 2``, S the C2 step 10 u^3 - 15 u^4 + 6 u^5 (1/2
+    at the bisector, 0 from d2 = 2 d on), the tributary is ``(1 - beta) l_s + beta l_s2``:
+    the same from both sides at the bisector.  d2 is the depth below the line of s2 where i
+    projects onto s2, and its distance to V where i lies beyond V's normal to s2 (the two
+    agree on that normal): at a corner that turns by less than 60 degrees the blend reaches
+    past that normal (u < 1 there), and ending it there made the tributary jump.
 
-    Returns (s2, beta, dbeta_du, u, xi2, d2): s2 = -1 (and beta 0) when no blend applies.
+    Returns (s2, beta, dbeta_du, u, xi2, d2, g2x, g2y, w2a, w2b): s2 = -1 (and beta 0) when
+    no blend applies; (g2x, g2y) the gradient of d2 with respect to the point, and
+    ``-w2a (g2x, g2y)``, ``-w2b (g2x, g2y)`` its gradient with respect to the ends of s2.
     """
     d = -gap
     if d <= 0.0:
-        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     a = seg[s, 0]
     b = seg[s, 1]
     if xi > 0.5:
@@ -251,7 +256,7 @@ def corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, gap, period):
         s2 = seg_of_b[a]
         v = a
     if s2 < 0:
-        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     # convex at V: the counter-clockwise boundary turns left (incoming x outgoing > 0)
     p = seg[s2, 1] if v == b else seg[s2, 0]  # the far end of s2
     ex = min_image(x[b, 0] - x[a, 0], period)
@@ -260,17 +265,34 @@ def corner_blend(x, seg, seg_of_a, seg_of_b, i, s, xi, gap, period):
     fy = x[p, 1] - x[v, 1]
     cross = ex * fy - ey * fx if v == b else -(fx * ey - fy * ex)
     if not cross > 0.0:
-        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
-    _, _, _, _, _, xi2, gap2 = segment_frame(x, seg, i, s2, period)
-    if xi2 < 0.0 or xi2 > 1.0 or not gap2 < 0.0:
-        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
-    d2 = -gap2
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    _, _, _, t2x, t2y, xi2, gap2 = segment_frame(x, seg, i, s2, period)
+    # the fraction of s2 from V towards its far end: < 0 beyond V's normal to s2
+    zeta = xi2 if v == b else 1.0 - xi2
+    if zeta > 1.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if zeta >= 0.0:
+        if not gap2 < 0.0:
+            return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        d2 = -gap2
+        g2x = -t2y  # minus the outward normal (t2y, -t2x) of s2
+        g2y = t2x
+        w2a = 1.0 - xi2
+        w2b = xi2
+    else:
+        rx = min_image(x[i, 0] - x[v, 0], period)
+        ry = x[i, 1] - x[v, 1]
+        d2 = np.sqrt(rx * rx + ry * ry)
+        g2x = rx / d2
+        g2y = ry / d2
+        w2a = 1.0 if v == b else 0.0  # V is the start of s2 (after s) or its end (before s)
+        w2b = 1.0 - w2a
     u = max(d2 / d - 1.0, 0.0)
     if u >= 1.0:
-        return -1, 0.0, 0.0, 0.0, 0.0, 0.0
+        return -1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     # a C2 step (its force is continuous with its first derivative)
     beta = 0.5 * (1.0 - u * u * u * (10.0 + u * (6.0 * u - 15.0)))
-    return s2, beta, -15.0 * u * u * (1.0 - u) * (1.0 - u), u, xi2, d2
+    return s2, beta, -15.0 * u * u * (1.0 - u) * (1.0 - u), u, xi2, d2, g2x, g2y, w2a, w2b
 
 
 @njit(cache=True, inline="always")
@@ -441,7 +463,7 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
                                             True, scratch)
         grp_grad[g] = _has_gradient(scratch)
         if mode == CONTACT:
-            s2, beta, _, _, xi2, _ = corner_blend(x, seg, seg_of_a, seg_of_b, i, best, bxi, gap, period)
+            s2, beta, _, _, xi2, _, _, _, _, _ = corner_blend(x, seg, seg_of_a, seg_of_b, i, best, bxi, gap, period)
             if s2 >= 0:
                 a2, b2, ln2, t2x, t2y, _, _ = segment_frame(x, seg, i, s2, period)
                 l2 = tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2, period, True, scratch)

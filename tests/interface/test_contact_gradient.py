@@ -222,3 +222,61 @@ def test_stored_energy_is_continuous_from_face_to_reflex_vertex_contact():
     assert np.abs(np.diff(lengths)).max() < 0.02 * max(lengths)
     jumps = np.abs(np.diff(energies))
     assert jumps.max() < 0.02 * energies.max(), (jumps.max(), energies.max())
+
+
+def _chamfer_scene(chamfer_deg, x_apex):
+    """A fixed block whose top face (y = 0, x <= 10) ends at a convex corner V = (10, 0)
+    that turns by ``chamfer_deg`` onto a chamfer, and a 30-degree tip above x_apex."""
+    c, s = np.cos(np.radians(chamfer_deg)), np.sin(np.radians(chamfer_deg))
+    end = [10.0 + 2.0 * c, -2.0 * s]
+    floor = [[0.0, -3.0], [end[0], -3.0], end, [10.0, 0.0], [0.0, 0.0]]
+    w = 2.0 * np.tan(np.radians(30.0))
+    tri = np.array([[0.0, 0.0], [w, 2.0], [-w, 2.0]]) + [x_apex, 0.05]
+    case = rigid_case(
+        bodies=[{"name": "floor", "group": "wall", "polygon": floor, "node_spacing": 0.5, "fixed": True},
+                {"name": "tri", "group": "debris", "polygon": tri.tolist(), "node_spacing": 0.25}],
+        contacts=[mc("debris", "wall", k_n=1e6, mu=0.0)])
+    return hybrid.build_scene(case)
+
+
+@pytest.mark.parametrize("chamfer", [45.0, 51.0, 90.0])
+def test_stored_energy_is_continuous_past_a_shallow_convex_corner(chamfer):
+    """The tip 0.02 um deep, moved along the top face past a corner that turns by 45 or 51
+    degrees: the corner's blend (corner_blend) reaches beyond the normal to the chamfer at V
+    there (u = 1 / cos(turn) - 1 < 1 on it), and ending it on that normal made the energy
+    jump 15 and 7.7 times the bound of the bisector test (a pressed grain corner vibrating
+    across it leaked 0.9 uJ/m of the stability grid's p_n = 10 MPa point)."""
+    sc = _chamfer_scene(chamfer, 9.95)
+    x0 = sc.state.iface["x"].copy()
+    tri = sc.model.interface.pt_body == 1
+    x0[tri, 1] -= 0.05 + 0.02
+
+    def at(shift):
+        x = x0.copy()
+        x[tri, 0] += shift
+        e, f = _energy_and_force(sc, x)
+        return e, abs(f[tri, 0].sum()) + abs(f[tri, 1].sum())
+
+    dx = 2e-4
+    e_prev, f_prev = at(0.0)
+    worst = 0.0
+    for k in range(1, 321):  # the apex from 9.95 to 10.014, inside all along
+        e, f = at(k * dx)
+        worst = max(worst, abs(e - e_prev) / (dx * max(f, f_prev) + 1e-12))
+        e_prev, f_prev = e, f
+    assert worst <= 1.1, worst
+
+
+@pytest.mark.parametrize("x_apex", [9.972, 9.978, 9.99])
+def test_contact_force_is_gradient_of_stored_energy_at_a_shallow_convex_corner(x_apex):
+    """At a 45-degree corner the blend acts beyond V's normal to the chamfer (9.965 < x <
+    9.98 at 0.02 um deep: its distance to the chamfer is then its distance to V) and below
+    the chamfer's line (x > 9.98): the force carries the gradient of both."""
+    sc = _chamfer_scene(45.0, x_apex)
+    x0 = sc.state.iface["x"].copy()
+    tri = sc.model.interface.pt_body == 1
+    x0[tri, 1] -= 0.05 + 0.02
+    e0, f = _energy_and_force(sc, x0)
+    assert e0 > 0.0
+    worst, scale = _gradient_error(sc, x0, f)
+    assert worst < 1e-6 * scale, (worst, scale)
