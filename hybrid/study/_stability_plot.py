@@ -3,6 +3,8 @@
 import math
 import os
 
+import numpy as np
+
 __all__ = ["plot_all", "plot_axes", "plot_points", "plot_bisection"]
 
 _PASS = dict(marker="o", color="tab:green", ls="none", ms=7)
@@ -126,6 +128,7 @@ def plot_points(path, grid, energy_tol, penetration_tol):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8.5, 6.5))
+    placed = []  # labelled points (log10 x, log10 y): a label near one is moved down a line
     for r in grid:
         x = _floor(r["penetration_over_h"], 1e-5)
         y = _floor(r["balance_error"], 1e-7)
@@ -135,7 +138,10 @@ def plot_points(path, grid, energy_tol, penetration_tol):
             style.update(mec="black", mew=1.2)
         ax.plot([x if x == x else 1e-5], [y if y == y else 1e-7], **style)
         if corner or not r["passed"]:
-            ax.annotate(r["name"], (x, y), textcoords="offset points", xytext=(5, 4), fontsize=8)
+            lx, ly = np.log10(x if x == x else 1e-5), np.log10(y if y == y else 1e-7)
+            near = sum(abs(lx - px) < 0.6 and abs(ly - py) < 0.15 for px, py in placed)
+            placed.append((lx, ly))
+            ax.annotate(r["name"], (x, y), textcoords="offset points", xytext=(5, 4 - 11 * near), fontsize=8)
     ax.axvline(penetration_tol, color="tab:red", ls="--", lw=1)
     ax.axhline(energy_tol, color="tab:red", ls="--", lw=1)
     ax.set_xscale("log")
