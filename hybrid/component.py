@@ -11,6 +11,12 @@ import numpy as np
 __all__ = ["Component"]
 
 
+def body_table(gi, body):
+    """The case table a body's messages name: ``bodies[gi]`` for a listed body, the
+    generator's table for a generated one (``body["table"]``, set by `hybrid.scene`)."""
+    return body.get("table", f"bodies[{gi}]")
+
+
 class Component(ABC):
     """Base class of body components (rigid, fem, meshfree, and the test stand-in springs).
 

@@ -8,7 +8,7 @@ reverse Cuthill-McKee order so the block-CSR product streams through memory.
 import numpy as np
 import scipy.sparse as sp
 
-from hybrid.component import Component
+from hybrid.component import Component, body_table
 from hybrid.errors import CaseError
 from hybrid.units import acceleration_to_internal, density_to_internal
 from hybrid.fem import output as _out
@@ -82,7 +82,7 @@ class FemComponent(Component):
         off = 0
         info = {}
         for gi, body in bodies:
-            table = f"bodies[{gi}]"
+            table = body_table(gi, body)
             element = body["element"]
             pts, cells = _body_mesh(body, table)
             mat = _material(materials, body)
@@ -386,14 +386,19 @@ class FemComponent(Component):
     def inverted(self, st):
         return bool(st["inverted"][0])
 
+    def _element_J(self, g, x):
+        """det F at the Gauss points of group ``g``'s elements, (E, q), at positions ``x``."""
+        nodes = g["nodes"]
+        u = x[nodes] - self.node_X[nodes]  # (E, a, 2)
+        F = np.einsum("eai,eqaj->eqij", u, g["dNdX"]) + np.eye(2)
+        return F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+
     def inversion(self, st):
         """The first inverted neo-Hookean element (numpy, called once when the flag is up)."""
         x = st["node_x"]
         for g in self._nh_groups:
-            nodes, dNdX = g["nodes"], g["dNdX"]
-            u = x[nodes] - self.node_X[nodes]  # (E, a, 2)
-            F = np.einsum("eai,eqaj->eqij", u, dNdX) + np.eye(2)
-            J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+            nodes = g["nodes"]
+            J = self._element_J(g, x)
             bad = np.flatnonzero(np.any((J <= 0.0) & np.isfinite(J), axis=1))
             if len(bad):
                 return (f"FEM element inverted (J <= 0): element {int(bad[0])}, at "
@@ -410,10 +415,8 @@ class FemComponent(Component):
         for g in self.groups:
             if g["nonlinear"]:
                 continue
-            nodes, dNdX = g["nodes"], g["dNdX"]
-            u = x[nodes] - self.node_X[nodes]
-            F = np.einsum("eai,eqaj->eqij", u, dNdX) + np.eye(2)
-            J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+            nodes = g["nodes"]
+            J = self._element_J(g, x)
             bad = np.flatnonzero(np.any(J <= 0.0, axis=1))
             if len(bad):
                 e = int(bad[0])

@@ -3,7 +3,7 @@
 import numpy as np
 from skfem.models.elasticity import lame_parameters
 
-from hybrid.component import Component
+from hybrid.component import Component, body_table
 from hybrid.errors import CaseError
 from hybrid.geometry import shape_polygon
 from hybrid.kernels.mls_force import (
@@ -42,7 +42,6 @@ def _cache_key(shape, spacing, options, period):
     return (rel.tobytes(), float(spacing), tuple(sorted(options.items()))), v[0]
 
 
-
 def _coarsening_hint(opts):
     """More words for a table that cannot be built from a coarsened interior."""
     if opts["coarsening"] <= 1.0:
@@ -50,6 +49,7 @@ def _coarsening_hint(opts):
     return (f" (with coarsening = {opts['coarsening']:g} the nearest neighbours of a contour node lie "
             f"along the contour, so {opts['support_nodes']} support nodes may not surround it: "
             "support_nodes = 12 builds the wear cells' grains at coarsening 2 to 4)")
+
 
 class MeshfreeComponent(Component):
     """All meshfree grains of a scene (the body protocol of docs/architecture.md).
@@ -115,7 +115,7 @@ class MeshfreeComponent(Component):
         self.vc_error = np.zeros((nb, 2))  # integration-consistency error before / after, µm
         parts, cache, use32, body_info, vel = [], {}, True, {}, []
         for k, (gi, body) in enumerate(bodies):
-            table = body.get("table", f"bodies[{gi}]")
+            table = body_table(gi, body)
             opts = body["options"]
             use32 &= opts["table_dtype"] == "float32"
             mat = materials[body["material"]]
@@ -165,8 +165,7 @@ class MeshfreeComponent(Component):
                 self.mass_redistribution[:] = raise_light_nodes(self.node_mass, self.node_X, self.body_node, floor)
             except FloorError as exc:
                 k = exc.grain
-                raise CaseError(str(exc), table=bodies[k][1].get("table", f"bodies[{int(self.body_index[k])}]"),
-                                key="options.min_node_mass",
+                raise CaseError(str(exc), table=body_table(*bodies[k]), key="options.min_node_mass",
                                 value=float(floor[k])) from None
         self.node_inv_mass = 1.0 / self.node_mass
         self.node_damping = np.repeat(self.body_damp, np.diff(self.body_node))

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..component import Component
+from ..component import Component, body_table
 from ..errors import CaseError
 from ..geometry import polygon_mass_properties, shape_polygon
 from ..kernels.rigid import rigid_boundary_kinematics, rigid_drift, rigid_kick, rigid_scatter
@@ -95,7 +95,7 @@ class RigidComponent(Component):
         pts, segs, owner = [], [], []
         n_pts = 0
         for k, (gi, b) in enumerate(bodies):
-            table = f"bodies[{gi}]"
+            table = body_table(gi, b)
             v = shape_polygon(b["shape"])
             mat = materials[b["material"]]
             rho = density_to_internal(mat["density"])
