@@ -60,6 +60,10 @@ def _cmd_info(args):
         print(f"wall time       {st.get('wall_time_s', float('nan')):.3f} s")
     else:
         print("completed       no /stats: the run did not finish (or is still running)")
+    pk = s.get("prepack")
+    if pk is not None:
+        print(f"prepack         {int(pk['debris'])} debris jammed after {int(pk['steps'])} solver steps, the pusher "
+              f"rose {float(pk['rise']):.4g} um ({float(pk['seconds']):.2f} s at set-up)")
     e = s["energy_last"]
     if e:
         print("energy (uJ/m)   " + ", ".join(f"{k} {v:.6g}" for k, v in e.items()))

@@ -29,6 +29,7 @@ class Model:
     dt_contact_reach : float or None, ``[run] dt_contact_reach``: the Mohr-Coulomb springs the
         estimate counts are those within this fraction of the skin, estimated again whenever
         a boundary point has moved half of it (None: every candidate, at rebuilds only)
+    prepack : dict or None, what ``[prepack]`` did at set-up (`hybrid.generate.prepack`)
     """
 
     case: object
@@ -47,6 +48,7 @@ class Model:
     dt_estimate: str = "bounds"
     bond_mass_scaling: float = 0.0
     dt_contact_reach: float | None = None
+    prepack: dict | None = None
 
     def component(self, kind):
         """The component of one model kind, or None when the scene has none."""

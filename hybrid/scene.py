@@ -47,6 +47,8 @@ class Scene:
 
 
 def _all_bodies(case):
+    """The case's bodies and the generated ones, pre-packed when the case says so; and what
+    the pre-packing did (None without ``[prepack]``)."""
     bodies = list(case.bodies)
     if case.generators:
         from .generate import expand
@@ -55,7 +57,15 @@ def _all_bodies(case):
         for i, gen in enumerate(case.generators):
             # the user's table of a generated body, for the messages of the components
             bodies.extend(dict(b, table=f"generators[{i}] (body {b['name']!r})") for b in expand(gen, case.run, rng))
-    return bodies
+    if case.prepack is None:
+        return bodies, None
+    from .generate.prepack import PrepackError, prepack
+
+    try:
+        return prepack(bodies, case.prepack, case.run["periodic_x"])
+    except PrepackError as e:
+        raise CaseError(str(e), file=case.path, table="prepack", key="group",
+                        value=case.prepack["group"]) from None
 
 
 def build_scene(case, extra_components=()):
@@ -72,7 +82,7 @@ def build_scene(case, extra_components=()):
     -------
     Scene
     """
-    bodies = _all_bodies(case)
+    bodies, packed = _all_bodies(case)
     names = [b["name"] for b in bodies]  # distinct: load_case refuses what could repeat one
     group_names = sorted({b["group"] for b in bodies} | set(case.groups()))
     gid = {g: k for k, g in enumerate(group_names)}
@@ -134,7 +144,8 @@ def build_scene(case, extra_components=()):
                   bond_mass_scaling=float(case.run["bond_mass_scaling"]),
                   # a fixed step is never estimated again: its estimates keep every candidate
                   dt_contact_reach=None if case.run["dt_contact_reach"] == "candidates" or dt != "auto"
-                  else float(case.run["dt_contact_reach"]))
+                  else float(case.run["dt_contact_reach"]),
+                  prepack=packed)
     state = State()
     state.comp = comp_states
     state.iface = iface.init_state(state.comp)

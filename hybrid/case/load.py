@@ -40,7 +40,7 @@ from hybrid.errors import CaseError
 
 __all__ = ["Case", "load_case"]
 
-TABLES = ("run", "materials", "bodies", "loads", "contacts", "generators", "wear", "output")
+TABLES = ("run", "materials", "bodies", "loads", "contacts", "generators", "wear", "output", "prepack")
 MATERIAL_MODELS = ("neo-hookean", "linear-elastic", "rigid")
 #: ``[run] dt_estimate``: per-component bounds, or the assembled bulk + bond spectrum
 DT_ESTIMATES = ("bounds", "lanczos")
@@ -87,6 +87,8 @@ class Case:
     generators: list
     wear: dict | None
     output: dict
+    #: the normalised ``[prepack]`` table, or None (no pre-packing)
+    prepack: dict | None = None
 
     def groups(self):
         """Sorted names of all groups (of bodies and generators)."""
@@ -328,6 +330,59 @@ def _wear(w, t, groups):
     return out
 
 
+#: ``[prepack] max_steps``: most steps of the packing solver
+PREPACK_STEPS_MAX = 10_000_000
+
+
+def _prepack(w, t, bodies, generators, contacts, run):
+    """``[prepack]``: which rigid group is packed, against what, by which body (see
+    hybrid/generate/prepack.py and docs/case-format.md)."""
+    check_keys(w, t, ("group", "against", "pusher", "gap", "max_steps"),
+               required=("group", "against", "pusher"))
+    if run["periodic_x"] is None:
+        w.fail("pre-packing is for a layer periodic in x: set run.periodic_x", "group", t["group"])
+    model = {b["group"]: b["model"] for b in bodies}
+    model.update({g["group"]: g["model"] for g in generators})
+    spacing = {b["group"]: b["node_spacing"] for b in bodies}
+    spacing.update({g["group"]: g["node_spacing"] for g in generators})
+    known = ", ".join(sorted(model))
+    group = t["group"]
+    if not isinstance(group, str) or group not in model:
+        w.fail(f"unknown group (groups: {known})", "group", group)
+    if model[group] != "rigid" or any(b["group"] == group and b["fixed"] for b in bodies):
+        w.fail("the packed group must be made of free rigid bodies", "group", group)
+    against = t["against"]
+    if isinstance(against, str):
+        against = [against]
+    if (not isinstance(against, (list, tuple)) or not against
+            or any(not isinstance(g, str) or g not in model or g == group for g in against)):
+        w.fail(f"must be a group, or a list of groups, other than the packed one (groups: {known})",
+               "against", t["against"])
+    against = sorted(set(against))
+    for b in bodies:
+        if b["group"] in against and b["shape"]["kind"] == "mesh":
+            w.fail(f"body {b['name']!r} of this group is a mesh: the bodies above the layer must be "
+                   "polygons, rectangles or discs", "against", t["against"])
+    pusher = t["pusher"]
+    by_name = {b["name"]: b for b in bodies}
+    if not isinstance(pusher, str) or pusher not in by_name:
+        w.fail("must be the name of a [[bodies]] body", "pusher", pusher)
+    pb = by_name[pusher]
+    if pb["model"] != "rigid" or pb["fixed"] or pb["group"] == group or pb["group"] in against:
+        w.fail("the pusher must be a free rigid body outside the packed group and the groups above",
+               "pusher", pusher)
+    gap = get_real(w, t, "gap", 0.01 * spacing[group], gt=0, le=LENGTH_MAX)
+    if not gap < 0.5 * spacing[group]:
+        w.fail(f"must be below half the group's node_spacing ({spacing[group]:g} um)", "gap", t["gap"])
+    mu = {}  # the Mohr-Coulomb friction of the packed group with each side (0 without a law)
+    for side, others in (("group", {group}), ("against", set(against)), ("pusher", {pb["group"]})):
+        mu[side] = max((c["mu"] for c in contacts if c["law"] == "mohr-coulomb" and group in c["between"]
+                        and (set(c["between"]) - {group} or {group}) <= others), default=0.0)
+    return {"group": group, "against": against, "pusher": pusher, "gap": gap,
+            "max_steps": get_int(w, t, "max_steps", 100_000, lo=1, hi=PREPACK_STEPS_MAX),
+            "friction": mu}
+
+
 def _output(w, t):
     check_keys(w, t, ("fields", "contacts"))
     fields = t.get("fields", ["displacement", "velocity"])
@@ -407,8 +462,10 @@ def _validate(raw, file, base_dir):
         contacts.append(c)
     wear = _wear(top.sub("wear"), raw["wear"], groups) if "wear" in raw else None
     output = _output(top.sub("output"), raw.get("output", {}))
+    prepack = (_prepack(top.sub("prepack"), raw["prepack"], bodies, generators, contacts, run)
+               if "prepack" in raw else None)
     return dict(run=run, materials=materials, bodies=bodies, loads=loads, contacts=contacts,
-                generators=generators, wear=wear, output=output)
+                generators=generators, wear=wear, output=output, prepack=prepack)
 
 
 def _read(path):

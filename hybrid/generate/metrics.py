@@ -166,3 +166,108 @@ def fourier_descriptors(polygon, n_max, m=512):
     r = t.max(axis=1)
     cn = np.fft.rfft(r) / m
     return np.abs(cn[: n_max + 1]) * np.r_[1.0, 2.0 * np.ones(n_max)] / np.abs(cn[0])
+
+
+def _edges(polygons):
+    """Edges ``a -> b`` of closed polygons and the polygon each belongs to."""
+    a = np.concatenate([np.asarray(p, float) for p in polygons])
+    b = np.concatenate([np.roll(np.asarray(p, float), -1, axis=0) for p in polygons])
+    owner = np.repeat(np.arange(len(polygons)), [len(p) for p in polygons])
+    return a, b, owner
+
+
+def _point_segment(p, a, b):
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * d - p).T)
+
+
+def _segment_distance(a, b, c, d):
+    """Distances between segments ``a -> b`` and ``c -> d`` (row by row; 0 when they cross)."""
+    out = np.minimum(np.minimum(_point_segment(a, c, d), _point_segment(b, c, d)),
+                     np.minimum(_point_segment(c, a, b), _point_segment(d, a, b)))
+    r, s = b - a, d - c
+    den = cross2(r, s)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = cross2(c - a, s) / den
+        u = cross2(c - a, r) / den
+    cross = (den != 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    return np.where(cross, 0.0, out)
+
+
+def touching_pairs(first, second=None, touch=0.0, period=None):
+    """Pairs of polygons whose boundaries come within ``touch`` (µm) of each other.
+
+    Parameters
+    ----------
+    first : list of (n_k, 2) float arrays, µm
+    second : list of polygons or None
+        None: pairs within ``first`` (``i < j``); else pairs (i of first, j of second).
+    touch : float, µm (overlapping polygons touch at any ``touch >= 0``)
+    period : float or None, µm: periodic images in x are included
+
+    Returns
+    -------
+    (P, 2) int64, sorted, distinct
+    """
+    a, b, own = _edges(first)
+    if second is None:
+        c, d, oth = a, b, own
+    else:
+        c, d, oth = _edges(second)
+    shifts = [0.0] if period is None else [-period, 0.0, period]
+    c = np.concatenate([c + [s, 0.0] for s in shifts])
+    d = np.concatenate([d + [s, 0.0] for s in shifts])
+    oth = np.tile(oth, len(shifts))
+    reach = 0.5 * (np.max(np.hypot(*(b - a).T)) + np.max(np.hypot(*(d - c).T))) + touch
+    tree = cKDTree(0.5 * (c + d))
+    hits = tree.query_ball_point(0.5 * (a + b), reach)
+    i = np.repeat(np.arange(len(a)), [len(h) for h in hits])
+    j = np.concatenate([np.asarray(h, np.int64) for h in hits]) if len(i) else np.zeros(0, np.int64)
+    keep = own[i] != oth[j] if second is None else np.ones(len(i), bool)
+    i, j = i[keep], j[keep]
+    near = _segment_distance(a[i], b[i], c[j], d[j]) <= touch
+    pairs = np.column_stack([own[i][near], oth[j][near]])
+    if second is None:
+        pairs = np.sort(pairs, axis=1)
+    return np.unique(pairs, axis=0).astype(np.int64) if len(pairs) else np.zeros((0, 2), np.int64)
+
+
+def packing(debris, below, above, period, touch, step):
+    """Solid fraction and coordination of a layer of polygons between two walls.
+
+    Parameters
+    ----------
+    debris : list of polygons, µm (world positions, any x: folded by the period)
+    below : list of polygons whose upper envelope is the layer's floor (a workpiece)
+    above : list of polygons whose lower envelope is its ceiling (a matrix; triangles do)
+    period : float, µm
+    touch : float, µm: two boundaries within it are in contact
+    step : float, µm: sampling of the envelopes (hybrid.roughness.profile)
+
+    Returns
+    -------
+    dict
+        ``fraction`` (debris area / area between the envelopes), ``height`` (µm, mean
+        distance between them), ``z_debris`` (2 debris-debris contacts / debris),
+        ``z_total`` (walls counted too), ``rattlers`` (fraction of debris with fewer than two
+        contacts of any kind), ``n`` (debris).
+    """
+    from hybrid.roughness import profile
+
+    _, floor = profile(below, period, step, side="top")
+    _, ceil = profile(above, period, step, side="bottom")
+    height = float(np.mean(-ceil - floor))
+    area = float(sum(abs(polygon_area(np.asarray(p, float))) for p in debris))
+    n = len(debris)
+    dd = touching_pairs(debris, touch=touch, period=period)
+    walls = [touching_pairs(debris, w, touch=touch, period=period) for w in (below, above)]
+    count = np.zeros(n, np.int64)
+    np.add.at(count, dd.ravel(), 1)
+    n_wall = 0
+    for w in walls:
+        hit = np.unique(w[:, 0]) if len(w) else np.zeros(0, np.int64)  # a debris touches a wall once
+        count[hit] += 1
+        n_wall += len(hit)
+    return {"fraction": area / (height * period), "height": height, "z_debris": 2.0 * len(dd) / n,
+            "z_total": (2.0 * len(dd) + n_wall) / n, "rattlers": float(np.mean(count < 2)), "n": n}

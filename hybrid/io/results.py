@@ -65,6 +65,10 @@ class ResultWriter:
         f.attrs["units"] = UNITS_LINE
         f.attrs["case"] = case.text
         f.attrs["seed"] = int(case.run["seed"])
+        if model.prepack is not None:  # what [prepack] did (extension to v1)
+            g = f.create_group("prepack")
+            for k, v in model.prepack.items():
+                g.attrs[k] = v
         f.create_dataset("time", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
         for k in ENERGY_KEYS:
             f.create_dataset(f"energy/{k}", (0,), maxshape=(None,), dtype="f8", chunks=(256,))
@@ -283,6 +287,7 @@ def read_summary(path):
         t = f["time"][:]
         e = {k: f[f"energy/{k}"][:] for k in ENERGY_KEYS}
         stats = dict(f["stats"].attrs) if "stats" in f else {}
+        prepack = dict(f["prepack"].attrs) if "prepack" in f else None
         attrs = dict(f.attrs)
         step = None
         if "timestep" in f and len(f["timestep/dt_critical"]) == len(t) and len(t):
@@ -304,4 +309,5 @@ def read_summary(path):
         "energy_last": {k: float(v[-1]) for k, v in e.items()} if len(t) else {},
         "balance_error": float(np.max(np.abs(bal - bal[0])) / scale) if len(t) else 0.0,
         "timestep": step,
+        "prepack": prepack,
     }
