@@ -49,6 +49,14 @@ def _value_ticks(ax, xs):
     ax.xaxis.set_minor_formatter(NullFormatter())
 
 
+def _x_span(ax, xs):
+    """A log x axis over the swept values and a margin, set before anything is drawn: when
+    every run failed only the base point's vertical line is, and autoscaling would make a
+    zero-width axis of it."""
+    ax.set_xscale("log")
+    ax.set_xlim(min(xs) / 1.5, max(xs) * 1.5)
+
+
 def _axis_rows(grid, key):
     """Rows of the base point and of the sweep of ``key``, sorted by its value."""
     rows = [r for r in grid if r["role"] in ("base", f"axis:{key}")]
@@ -80,6 +88,7 @@ def plot_axes(path, grid, energy_tol, penetration_tol):
         for i, (col, lo, tol) in enumerate((("balance_error", 1e-7, energy_tol),
                                             ("penetration_over_h", 1e-5, penetration_tol))):
             ax = axs[i, j]
+            _x_span(ax, xs)
             ys = [_floor(r[col], lo) for r in rows]
             ax.plot(xs, ys, color="0.6", lw=1)
             for x, y, r in zip(xs, ys, rows):
@@ -90,6 +99,7 @@ def plot_axes(path, grid, energy_tol, penetration_tol):
             ax.axvline(BASE[key], color="0.5", ls=":", lw=1)
             ax.grid(True, which="major", alpha=0.3)
         ax = axs[2, j]
+        _x_span(ax, xs)
         ax.plot(xs, [_num(r["dt_mean_us"]) for r in rows], "o-", color="tab:blue", label="mean dt")
         ax.plot(xs, [_num(r["dt_critical_us"]) for r in rows], "v--", color="tab:orange",
                 label="smallest critical estimate")
