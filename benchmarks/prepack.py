@@ -18,7 +18,8 @@ loads doubled with the period, and the matrix grains rigid (still bonded to each
 to the FEM base: at 3.4 MPa the cobalt matrix strains by 0.2 %, and the debris' packing is
 the question, not the matrix); give it a longer ``--approach`` (the layer closes by more).
 
-Both stop ``--hold`` (0.05 µs) after the ramp, before sliding. Measured on every frame:
+Both stop ``--hold`` (0.05 µs) after the ramp, before sliding, the workpiece's x held still
+throughout (as the demo holds it until its sliding ramp). Measured on every frame:
 the workpiece's height and normal speed, the debris' kinetic energy; and at the end of each
 stage (``jam``: the end of the approach; ``load``: full load, after the hold) the layer's
 solid fraction between the workpiece and the matrix's lower envelope, the debris'
@@ -86,7 +87,11 @@ def demo_tables(seed, prepacked, approach, hold, thick=False):
         damper["damper"] = [0.0, damper["damper"][1] * scale]
     force["force_table"] = [[0.0, 0.0, 2.72 * scale], [approach, 0.0, 2.72 * scale],
                             [approach + RAMP, 0.0, 54.4 * scale]]
-    t["loads"] = [ld for ld in t["loads"] if "velocity_table" not in ld]  # no sliding here
+    # no sliding here: the workpiece's x held still throughout, as the demo holds it until
+    # its sliding ramp (and the packing solver holds the pusher's)
+    vel = next(ld for ld in loads if "velocity_table" in ld)
+    assert vel["velocity_table"][:2] == [[0, 0, "free"], [0.65, 0, "free"]]
+    t["loads"] = [ld for ld in t["loads"] if ld is not vel] + [{"body": "workpiece", "velocity": [0.0, "free"]}]
     if prepacked:
         t["prepack"] = {"group": "debris", "against": "grains", "pusher": "workpiece"}
     return t
@@ -96,10 +101,11 @@ def _frame_polygons(res, k):
     """Debris polygons, the workpiece's and the matrix's triangles at frame k."""
     debris = [res.rigid_frame(b, k)[0] for b in res.rigid if b.startswith("debris_")]
     work = [res.rigid_frame("workpiece", k)[0]]
-    g = res.group("grains")
-    x, _, active = res.group_frame("grains", k)
-    tri = res.unwrap(x, g["cells"][np.all(active[g["cells"]], axis=1)])
-    return debris, work, list(tri)
+    if "grains" in res.groups:  # meshfree grains: their triangles
+        g = res.group("grains")
+        x, _, active = res.group_frame("grains", k)
+        return debris, work, list(res.unwrap(x, g["cells"][np.all(active[g["cells"]], axis=1)]))
+    return debris, work, [res.rigid_frame(b, k)[0] for b in res.rigid if b.startswith("grains_")]
 
 
 def analyse(path, end_approach, touch, jam_speed, step):
@@ -212,10 +218,10 @@ def _plot(traces, path):
         ax[1].semilogy(m["t"], np.maximum(m["ke"], 1e-6), style, color=colour, label=label)
     ax[0].set_xlabel("t (µs)")
     ax[0].set_ylabel("workpiece centre y (µm)")
-    ax[0].set_title("approach, load ramp, hold (the pre-packed run starts where the other jams)", fontsize=9)
+    ax[0].set_title("approach, load ramp, hold", fontsize=9)
     ax[1].set_xlabel("t (µs)")
-    ax[1].set_ylabel("debris kinetic energy per unit mass (m²/s², floor 1e-6)")
-    ax[1].set_title("mean over the debris", fontsize=9)
+    ax[1].set_ylabel("debris kinetic energy / mass (m²/s²)")
+    ax[1].set_title("mean over the debris (floor 1e-6)", fontsize=9)
     ax[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
