@@ -5,17 +5,17 @@ y only, its x and angle held) and the bodies above them (held fixed: their edges
 segments) are copied into a pymunk space; the pusher is driven up at a limited speed until
 the layer jams against the bodies above, and the debris' final positions and angles, and
 the pusher's rise, replace those of the case. The penalty DEM then starts from that state
-(docs/physics.md section 8, "Pre-packing"; keys in docs/case-format.md).
+(docs/physics.md section 8, "Pre-packing the debris layer"; keys in docs/case-format.md).
 
 Periodic in x: each debris has two kinematic images at +-L that follow it; a debris touches
-its neighbour across the seam through the neighbour's image. An image has no mass, so the
-dynamics across the seam are not those of the periodic cell, but a resting (jammed) state
-is: every contact across the seam is met twice, once from each side, with the same
-geometry.
+its neighbour across the seam through the neighbour's image. An image is kinematic
+(infinitely heavy for what it touches), so the dynamics across the seam are not those of the
+periodic cell, but a resting (jammed) state is: every contact across the seam is met twice,
+once from each side, with the same geometry.
 
 The solver's shapes are the polygons rounded by ``gap / 2`` (a concave polygon is cut into
-convex pieces first), so the packed polygons keep about ``gap`` between them and the
-penalty contacts start closed by nothing: the load closes them.
+convex pieces first), so the packed polygons keep about ``gap`` between them: the penalty
+contacts start open by that much, and the load closes them.
 
 pymunk is imported only when a case has a ``[prepack]`` table.
 """
