@@ -1,7 +1,7 @@
 """Pre-packing the debris layer with pymunk: how much of the compaction stage it saves, and
 whether the packed state is the same.
 
-    python benchmarks/prepack.py -o DIR [--seeds 3 4 5] [--workers 2] [--thick --approach 1.2]
+    python benchmarks/prepack.py -o DIR [--seeds 3 4 5] [--workers 2] [--thick --approach 1.2 | --wear]
 
 For each seed, two runs of the wear demo's first stages (cases/wear_demo.toml):
 
@@ -32,6 +32,14 @@ to the end of the approach. The pre-packed layer is also measured as the solver 
 (frame 0). Writes DIR/prepack.csv (one row per run and stage) and DIR/prepack.png (the
 workpiece's height and the debris' kinetic energy against time, both variants). Nothing
 here is a test: CPU times are those of the machine it runs on.
+
+With ``--wear`` it runs instead the whole wear demo (2 µs) at each seed as it is
+(``wear-std-sS``) and pre-packed (``wear-pp-sS``: 0.05 µs of approach, the same ramp, the
+sliding ramp and everything after moved ``--shift`` (0.3 µs) earlier, 0.3 µs shorter), and
+compares them at the same time after the start of sliding: first ejection, steady wear
+rate, final h_w and h_d, mean damage, roughness, energy ledger, CPU time, and the RMS
+difference of h_w(t) and h_d(t) between the two runs of a seed beside the seed-to-seed
+spread of the generated runs. Writes DIR/prepack_wear.csv and DIR/prepack_wear.png.
 """
 
 import argparse
@@ -46,6 +54,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
+sys.path.insert(0, HERE)
 
 COLUMNS = ["name", "seed", "prepack", "stage", "time_us", "jam_time_us", "fraction", "height_um",
            "z_debris", "z_total", "rattlers", "n_debris", "workpiece_speed_ms", "debris_ke",
@@ -95,6 +104,115 @@ def demo_tables(seed, prepacked, approach, hold, thick=False):
     if prepacked:
         t["prepack"] = {"group": "debris", "against": "grains", "pusher": "workpiece"}
     return t
+
+
+def wear_tables(seed, prepacked, shift):
+    """The whole wear demo at ``seed``; pre-packed: its stages ``shift`` µs earlier."""
+    with open(os.path.join(ROOT, "cases", "wear_demo.toml"), "rb") as fh:
+        t = tomllib.load(fh)
+    t = copy.deepcopy(t)
+    t["run"]["seed"] = int(seed)
+    if prepacked:
+        t["run"]["duration"] = round(t["run"]["duration"] - shift, 12)
+        for ld in t["loads"]:
+            if "force_table" in ld:
+                assert ld["force_table"] == [[0.0, 0.0, 2.72], [APPROACH, 0.0, 2.72], [APPROACH + RAMP, 0.0, 54.4]]
+                ld["force_table"] = [[0.0, 0.0, 2.72], [round(APPROACH - shift, 12), 0.0, 2.72],
+                                     [round(APPROACH + RAMP - shift, 12), 0.0, 54.4]]
+            if "velocity_table" in ld:
+                assert ld["velocity_table"] == [[0, 0, "free"], [0.65, 0, "free"], [0.75, 50, "free"]]
+                ld["velocity_table"] = [[0, 0, "free"], [round(0.65 - shift, 12), 0, "free"],
+                                        [round(0.75 - shift, 12), 50, "free"]]
+        t["prepack"] = {"group": "debris", "against": "grains", "pusher": "workpiece"}
+    return t
+
+
+def wear_main(a):
+    """``--wear``: the whole demo, pre-packed against as generated (module docstring)."""
+    from model_changes import point_row
+
+    from hybrid.sweep import run_points
+
+    points = []
+    for s in a.seeds:
+        points.append((f"wear-std-s{s}", wear_tables(s, False, a.shift)))
+        points.append((f"wear-pp-s{s}", wear_tables(s, True, a.shift)))
+    rows = run_points(points, a.out, workers=a.workers)
+    got = {}
+    for (name, _), r in zip(points, rows):
+        if r["status"] == "failed":
+            print(f"{name} failed: {r['error']}")
+            continue
+        m = point_row(r["result"])
+        if "-pp-" in name:  # the same time after the start of sliding as the generated run
+            m["t"] = m["t"] + a.shift
+            m["first_ejection_us"] += a.shift
+        got[name] = m
+    cols = ["name", "seed", "prepack", "first_ejection_us", "steady_rate_um_per_us", "h_w_um", "h_d_um",
+            "mean_damage", "Ra", "Rq", "balance_error", "steps", "cpu_time_s", "rms_h_w_um", "rms_h_d_um"]
+    table = []
+    for s in a.seeds:
+        std, pp = got.get(f"wear-std-s{s}"), got.get(f"wear-pp-s{s}")
+        for name, m in ((f"wear-std-s{s}", std), (f"wear-pp-s{s}", pp)):
+            if m is None:
+                continue
+            row = {c: m.get(c, "") for c in cols}
+            row.update(name=name, seed=s, prepack="-pp-" in name)
+            if "-pp-" in name and std is not None:  # over the generated run's sliding frames
+                keep = std["t"] >= APPROACH + RAMP + 0.05 - 1e-9
+                for key in ("h_w", "h_d"):
+                    mine = np.interp(std["t"][keep], m["t"], m[f"{key}_t"])
+                    row[f"rms_{key}_um"] = float(np.sqrt(np.mean((mine - std[f"{key}_t"][keep]) ** 2)))
+            table.append(row)
+    stds = [got[f"wear-std-s{s}"] for s in a.seeds if f"wear-std-s{s}" in got]
+    if len(stds) > 1:  # the generated runs' own spread between seeds, on the same frames
+        keep = stds[0]["t"] >= APPROACH + RAMP + 0.05 - 1e-9
+        for key in ("h_w", "h_d"):
+            pairs = [np.sqrt(np.mean((x[f"{key}_t"][keep] - y[f"{key}_t"][keep]) ** 2))
+                     for i, x in enumerate(stds) for y in stds[i + 1:]]
+            print(f"seed-to-seed RMS difference of {key} (generated runs): "
+                  + ", ".join(f"{v:.3f}" for v in pairs) + " um")
+    path = os.path.join(a.out, "prepack_wear.csv")
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, cols)
+        w.writeheader()
+        for row in table:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    print(f"{'run':>13} {'1st out':>7} {'rate':>6} {'h_w':>6} {'h_d':>6} {'mean D':>6} {'Ra':>6} {'ledger':>8} "
+          f"{'CPU s':>6} {'rms h_w':>7} {'rms h_d':>7}")
+    for r in table:
+        f = lambda v, spec: format(v, spec) if isinstance(v, float) else format(str(v), ">" + spec.split(".")[0])  # noqa: E731
+        print(f"{r['name']:>13} {f(r['first_ejection_us'], '7.2f')} {f(r['steady_rate_um_per_us'], '6.2f')} "
+              f"{f(r['h_w_um'], '6.2f')} {f(r['h_d_um'], '6.2f')} {f(r['mean_damage'], '6.3f')} {f(r['Ra'], '6.3f')} "
+              f"{f(r['balance_error'], '8.1e')} {f(float(r['cpu_time_s'] or 0), '6.0f')} "
+              f"{f(r['rms_h_w_um'], '7.3f')} {f(r['rms_h_d_um'], '7.3f')}")
+    _plot_wear(got, a.seeds, os.path.join(a.out, "prepack_wear.png"))
+    print(f"wrote {path} and {os.path.join(a.out, 'prepack_wear.png')}")
+
+
+def _plot_wear(got, seeds, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for j, s in enumerate(seeds):
+        for name, style in ((f"wear-std-s{s}", "--"), (f"wear-pp-s{s}", "-")):
+            if name in got:
+                m = got[name]
+                label = f"seed {s}, " + ("pre-packed" if "-pp-" in name else "as generated")
+                ax[0].plot(m["t"], m["h_w_t"], style, color=f"C{j}", label=label)
+                ax[1].plot(m["t"], m["h_d_t"], style, color=f"C{j}", label=label)
+    for k, what in enumerate(("h_w (wear level)", "h_d (damage level)")):
+        ax[k].set_xlabel("t (µs; pre-packed runs moved by the shift: sliding starts at 0.65)")
+        ax[k].set_title(what, fontsize=9)
+        ax[k].axvline(0.65, color="0.5", ls=":", lw=1)
+    ax[0].set_ylabel("depth below the initial mean surface (µm)")
+    ax[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def _frame_polygons(res, k):
@@ -151,7 +269,12 @@ def main(argv=None):
     ap.add_argument("--touch", type=float, default=0.005, help="µm: boundaries this close are in contact")
     ap.add_argument("--jam-speed", type=float, default=0.3, help="m/s")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--wear", action="store_true", help="the whole demo (module docstring)")
+    ap.add_argument("--shift", type=float, default=0.3, help="µs the pre-packed demo's stages move (--wear)")
     a = ap.parse_args(argv)
+    if a.wear:
+        os.makedirs(a.out, exist_ok=True)
+        return wear_main(a)
     from hybrid.sweep import run_points
 
     os.makedirs(a.out, exist_ok=True)
