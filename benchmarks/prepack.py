@@ -173,11 +173,7 @@ def wear_main(a):
             print(f"seed-to-seed RMS difference of {key} (generated runs): "
                   + ", ".join(f"{v:.3f}" for v in pairs) + " um")
     path = os.path.join(a.out, "prepack_wear.csv")
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, cols)
-        w.writeheader()
-        for row in table:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    _write_csv(path, cols, table)
     print(f"{'run':>13} {'1st out':>7} {'rate':>6} {'h_w':>6} {'h_d':>6} {'mean D':>6} {'Ra':>6} {'ledger':>8} "
           f"{'CPU s':>6} {'rms h_w':>7} {'rms h_d':>7}")
     for r in table:
@@ -188,6 +184,15 @@ def wear_main(a):
               f"{f(r['rms_h_w_um'], '7.3f')} {f(r['rms_h_d_um'], '7.3f')}")
     _plot_wear(got, a.seeds, os.path.join(a.out, "prepack_wear.png"))
     print(f"wrote {path} and {os.path.join(a.out, 'prepack_wear.png')}")
+
+
+def _write_csv(path, columns, rows):
+    """Rows of dicts as a CSV, floats to 6 significant digits."""
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, columns)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
 
 def _plot_wear(got, seeds, path):
@@ -306,11 +311,7 @@ def main(argv=None):
                               prepack_s=pk.get("seconds", "")))
     stem = "prepack_thick" if a.thick else "prepack"
     path = os.path.join(a.out, f"{stem}.csv")
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, COLUMNS)
-        w.writeheader()
-        for row in table:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    _write_csv(path, COLUMNS, table)
     print(f"{'run':>8} {'stage':>6} {'t us':>6} {'jam us':>7} {'phi':>6} {'h um':>6} {'Z_dd':>5} {'Z_all':>5} "
           f"{'ratt':>5} {'v m/s':>6} {'CPU s':>6}")
     for row in table:
