@@ -20,9 +20,7 @@ def equivalent_diameters(polygons):
 
 def _pieces(polygons, h):
     """Split every edge into pieces of at most ``h``: start, end, owner."""
-    a = np.concatenate([np.asarray(p, float) for p in polygons])
-    b = np.concatenate([np.roll(np.asarray(p, float), -1, axis=0) for p in polygons])
-    owner = np.repeat(np.arange(len(polygons)), [len(p) for p in polygons])
+    a, b, owner = _edges(polygons)
     ln = np.hypot(*(b - a).T)
     k = np.maximum(1, np.ceil(ln / h)).astype(np.int64)
     e = np.repeat(np.arange(len(a)), k)

@@ -131,11 +131,14 @@ def prepack(bodies, table, period, log=None):
     ip = next(i for i, b in enumerate(bodies) if b["name"] == pusher_name)
     polys = [shape_polygon(bodies[i]["shape"]) for i in idx]
     pv = shape_polygon(bodies[ip]["shape"])
-    _check_layer(polys, wall, pv, pusher_name, against, L)
+    d = _median_diameter(polys)
+    _check_layer(polys, wall, pv, pusher_name, against, L, d)
     gap = float(table["gap"])
+    # convex pieces may cover a concave polygon by gap / 4: never less
+    pieces = [_convex_pieces(p, 0.25 * gap) for p in polys]
     worst = []
     for k, (force, iterations) in enumerate(ATTEMPTS):
-        placed, rise, steps, overlap = _attempt(polys, wall, pv, table, L, force, iterations)
+        placed, rise, steps, overlap = _attempt(polys, pieces, d, wall, pv, table, L, force, iterations)
         if overlap <= 0.5 * gap:
             break
         worst.append(overlap)
@@ -155,7 +158,7 @@ def prepack(bodies, table, period, log=None):
     return out, info
 
 
-def _check_layer(polys, wall, pv, pusher_name, against, L):
+def _check_layer(polys, wall, pv, pusher_name, against, L, d):
     """The layer lies above the pusher and under the lower surface of the bodies above."""
     from hybrid.roughness import profile
 
@@ -164,7 +167,6 @@ def _check_layer(polys, wall, pv, pusher_name, against, L):
     if not y_push <= y_low + 1e-9 * max(1.0, abs(y_low)):
         raise PrepackError(f"the pusher {pusher_name!r} (top at y = {y_push:.6g} um) must lie below "
                            f"the debris (lowest at y = {y_low:.6g} um)")
-    d = _median_diameter(polys)
     xs_env, z_env = profile(wall, L, 0.5 * d)
     centre = np.array([p.mean(axis=0) for p in polys])
     ceiling = -np.interp(np.mod(centre[:, 0], L), np.r_[xs_env, L], np.r_[z_env, z_env[0]])
@@ -178,16 +180,16 @@ def _median_diameter(polys):
     return float(np.median(np.sqrt(4.0 * np.array([polygon_area(p) for p in polys]) / math.pi)))
 
 
-def _attempt(polys, wall, pv, table, L, force_factor, iterations):
-    """One packing from the case's positions: the debris' new polygons, the pusher's rise
-    (µm), the solver steps, the deepest overlap of the rounded shapes (µm)."""
+def _attempt(polys, pieces, d, wall, pv, table, L, force_factor, iterations):
+    """One packing from the case's positions (``pieces``: each debris' convex pieces, ``d``:
+    their median diameter): the debris' new polygons, the pusher's rise (µm), the solver
+    steps, the deepest overlap of the rounded shapes (µm)."""
     import pymunk
 
     friction = table["friction"]
     mu = math.sqrt(friction["group"])
     gap = float(table["gap"])
     areas = np.array([polygon_area(p) for p in polys])
-    d = _median_diameter(polys)
     y_push = float(pv[:, 1].max())
     y_low = min(float(p[:, 1].min()) for p in polys)
     y_high = max(float(p[:, 1].max()) for p in polys)
@@ -199,7 +201,6 @@ def _attempt(polys, wall, pv, table, L, force_factor, iterations):
     space.collision_slop = 0.1 * gap
     r = 0.5 * gap
     REAL, IMAGE, STATIC, PUSH = 1, 2, 4, 8
-    tol = 0.25 * gap  # convex pieces may cover a concave polygon by this much: never less
     # the bodies above: their edges, with their images at +-L, static segments
     margin = 2.0 * max(float(np.ptp(p[:, 0])) for p in polys)
     hi = y_wall + (y_high - y_low) + 2.0 * d  # no debris reaches an edge above this
@@ -229,12 +230,12 @@ def _attempt(polys, wall, pv, table, L, force_factor, iterations):
     space.add(pb, box)
 
     reals, images = [], []
-    for p in polys:
+    for p, parts in zip(polys, pieces):
         c = p.mean(axis=0)
         body = pymunk.Body()
         body.position = (float(c[0]), float(c[1]))
         shapes = []
-        for piece in _convex_pieces(p, tol):
+        for piece in parts:
             s = pymunk.Poly(body, [tuple(q - c) for q in piece], radius=r)
             s.density = 1.0
             s.friction = mu
