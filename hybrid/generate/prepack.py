@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from hybrid.generate.metrics import equivalent_diameters
 from hybrid.geometry import polygon_area, shape_polygon
 
 __all__ = ["prepack", "PrepackError"]
@@ -131,7 +132,7 @@ def prepack(bodies, table, period, log=None):
     ip = next(i for i, b in enumerate(bodies) if b["name"] == pusher_name)
     polys = [shape_polygon(bodies[i]["shape"]) for i in idx]
     pv = shape_polygon(bodies[ip]["shape"])
-    d = _median_diameter(polys)
+    d = float(np.median(equivalent_diameters(polys)))
     _check_layer(polys, wall, pv, pusher_name, against, L, d)
     gap = float(table["gap"])
     # convex pieces may cover a concave polygon by gap / 4: never less
@@ -174,10 +175,6 @@ def _check_layer(polys, wall, pv, pusher_name, against, L, d):
     if not centre[k, 1] < ceiling[k]:
         raise PrepackError(f"a debris (centre at ({centre[k, 0]:.6g}, {centre[k, 1]:.6g}) um) is not below "
                            f"the lower surface of {', '.join(sorted(against))} (at y = {ceiling[k]:.6g} um there)")
-
-
-def _median_diameter(polys):
-    return float(np.median(np.sqrt(4.0 * np.array([polygon_area(p) for p in polys]) / math.pi)))
 
 
 def _attempt(polys, pieces, d, wall, pv, table, L, force_factor, iterations):
