@@ -43,6 +43,8 @@ class Interface:
     """
 
     REBUILD_FRACTION = 0.9
+    # the detection's binning length over the median boundary segment (benchmarks/bench_detection.py)
+    PIECE_FACTOR = 2.0
 
     def __init__(self, components, comp_states, body_group, group_names, contacts, period, threads=1):
         self.period = float(period) if period else 0.0
@@ -263,11 +265,15 @@ class Interface:
             self.body_rank = np.arange(nbod, dtype=np.int64)
             self.pt_corner = np.zeros(n, bool)
             self.seg_half0 = np.zeros(len(self.seg))
+            self.piece_len = 0.0
             return
         d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
         d[:, 0] = min_image(d[:, 0], self.period)
         slen = np.linalg.norm(d, axis=1)
         self.seg_half0 = 0.5 * slen  # the contact tributary's reference lengths
+        # the detection's binning length: longer segments are binned as pieces, so that the
+        # few long edges of a graded mesh do not set the cells of every point
+        self.piece_len = self.PIECE_FACTOR * float(np.median(slen))
         sb = self.pt_body[self.seg[:, 0]]
         cnt = np.bincount(sb, minlength=nbod).astype(float)
         perim = np.bincount(sb, weights=slen, minlength=nbod)
@@ -344,11 +350,11 @@ class Interface:
         depth = np.zeros(len(x))
         if "grp_hist" in st and len(st["grp_hist"]):
             np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
-        cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * lmax) * 1.000001
+        cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * min(lmax, self.piece_len)) * 1.000001
         cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
                                              self.pt_corner, self.body_rank,
                                              self.pair_law, self.period, self.skin, cell,
-                                             self.max_cells, cnt, depth)
+                                             self.max_cells, cnt, depth, self.piece_len)
         ng = np.zeros(1, np.int64)
         start, gpt, gbody = candidate_groups(cand_pt, cand_seg, self.seg, self.pt_body, ng)
         nbod = len(self.body_group)

@@ -1,12 +1,16 @@
 """Broad and narrow phase of node-to-segment detection: cell lists, linear in the node count.
 
-Segments are binned by their midpoint into cells of size ``c >= skin + L_max / 2``: a point
-within ``skin`` of a segment then lies within ``c`` of its midpoint, so scanning the 3 x 3
-cells around a point finds every segment within ``skin``.  x may be periodic (period > 0).
+Segments are cut into pieces no longer than a binning length l (a segment longer than l into
+ceil(len / l) equal pieces) and the pieces binned by their midpoint into cells of size
+``c >= reach + l / 2``: a point within ``reach`` of a segment lies within ``reach`` of a point
+of one of its pieces, so within ``c`` of that piece's midpoint, and scanning the 3 x 3 cells
+around the point finds it.  The pair is kept from the piece that holds the point's
+projection, so each segment is found once.  A few long segments (the coarse edge of a graded
+mesh) then no longer set the cell size for every point.  x may be periodic (period > 0).
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = ["build_candidates", "max_displacement", "min_image"]
 
@@ -52,9 +56,163 @@ def _point_segment(px, py, ax, ay, bx, by, period):
     return gap, xi, ex * ex + ey * ey
 
 
+@njit(cache=True, inline="always")
+def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
+                      skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny,
+                      ns, fill, start, cand_pt, cand_seg):
+    """Candidates of point ``i``: counted (``fill`` False) or written from ``start`` and sorted
+    by (segment body, segment) (``fill`` True).  Returns their number.
+
+    A segment cut into n pieces is kept from the one piece that holds the point's projection
+    on it (clamped), so that it is found once, whichever cells its other pieces lie in."""
+    if not pt_active[i]:
+        return 0
+    bi = pt_body[i]
+    gi = pt_group[i]
+    ncol = 3 if nx >= 3 else nx  # neighbour columns, deduplicated for small periodic domains
+    skin2 = skin * skin
+    px = x[i, 0]
+    if period > 0.0:
+        px -= period * np.floor(px / period)
+    cx = int((px - xlo) / wx)
+    cy = int((x[i, 1] - ylo) / cell)
+    cx = min(max(cx, 0), nx - 1)
+    cy = min(max(cy, 0), ny - 1)
+    k = start
+    for oy in range(-1, 2):
+        yy = cy + oy
+        if yy < 0 or yy >= ny:
+            continue
+        for oc in range(ncol):
+            if ncol == 3:
+                xx = cx + oc - 1
+            else:
+                xx = oc
+            if period > 0.0:
+                xx = xx % nx
+            elif xx < 0 or xx >= nx:
+                continue
+            c = yy * nx + xx
+            for q in range(count[c], count[c + 1]):
+                p = order[q]
+                s = piece_seg[p]
+                a = seg[s, 0]
+                if not pt_active[a]:
+                    continue
+                bj = pt_body[a]
+                if bj == bi or (body_rank[bi] > body_rank[bj] and not pt_corner[i]):
+                    continue
+                if pair_law[gi, pt_group[a]] < 0:
+                    continue
+                b = seg[s, 1]
+                gap, xi, d2 = _point_segment(x[i, 0], x[i, 1], x[a, 0], x[a, 1],
+                                             x[b, 0], x[b, 1], period)
+                if d2 > skin2 and d2 > (skin + pt_depth[i]) ** 2:
+                    continue
+                m = piece_n[s]
+                if m > 1:
+                    xc = min(max(xi, 0.0), 1.0)
+                    if min(int(xc * m), m - 1) != piece_j[p]:
+                        continue
+                if fill:
+                    cand_pt[k] = i
+                    cand_seg[k] = s
+                k += 1
+    if fill:
+        # insertion sort of this point's candidates by (segment body, segment)
+        for u in range(start + 1, k):
+            sv = cand_seg[u]
+            key = pt_body[seg[sv, 0]] * ns + sv
+            w = u - 1
+            while w >= start and pt_body[seg[cand_seg[w], 0]] * ns + cand_seg[w] > key:
+                cand_seg[w + 1] = cand_seg[w]
+                w -= 1
+            cand_seg[w + 1] = sv
+    return k - start
+
+
 @njit(cache=True)
+def _cell_grid(x, seg, period, piece_len, cell, max_cells):
+    """The segments cut into pieces no longer than ``piece_len`` (0: not cut), each piece binned
+    by its midpoint into cells of at least ``cell``; returns the grid and the pieces sorted by
+    cell (counting sort)."""
+    n = x.shape[0]
+    ns = seg.shape[0]
+    piece_n = np.ones(ns, np.int64)
+    total = 0
+    for s in range(ns):
+        a = seg[s, 0]
+        b = seg[s, 1]
+        if piece_len > 0.0:
+            dx = min_image(x[b, 0] - x[a, 0], period)
+            dy = x[b, 1] - x[a, 1]
+            m = int(np.ceil(np.sqrt(dx * dx + dy * dy) / piece_len))
+            piece_n[s] = max(m, 1)
+        total += piece_n[s]
+    piece_seg = np.empty(total, np.int64)
+    piece_j = np.empty(total, np.int64)
+    mid = np.empty((total, 2))
+    p = 0
+    for s in range(ns):
+        a = seg[s, 0]
+        b = seg[s, 1]
+        dx = min_image(x[b, 0] - x[a, 0], period)
+        dy = x[b, 1] - x[a, 1]
+        m = piece_n[s]
+        for j in range(m):
+            t = (j + 0.5) / m
+            piece_seg[p] = s
+            piece_j[p] = j
+            mid[p, 0] = x[a, 0] + t * dx
+            mid[p, 1] = x[a, 1] + t * dy
+            if period > 0.0:
+                mid[p, 0] -= period * np.floor(mid[p, 0] / period)
+            p += 1
+    # bounds
+    xlo = 0.0
+    xhi = period
+    if period <= 0.0:
+        xlo = np.inf
+        xhi = -np.inf
+        for i in range(n):
+            xlo = min(xlo, x[i, 0])
+            xhi = max(xhi, x[i, 0])
+    ylo = np.inf
+    yhi = -np.inf
+    for i in range(n):
+        ylo = min(ylo, x[i, 1])
+        yhi = max(yhi, x[i, 1])
+    while True:
+        nx = max(1, int((xhi - xlo) / cell)) if period > 0.0 else int((xhi - xlo) / cell) + 1
+        ny = int((yhi - ylo) / cell) + 1
+        if nx * ny <= max_cells:
+            break
+        cell *= 1.5
+    wx = (xhi - xlo) / nx if period > 0.0 else cell
+    piece_cell = np.empty(total, np.int64)
+    count = np.zeros(nx * ny + 1, np.int64)
+    for q in range(total):
+        cx = int((mid[q, 0] - xlo) / wx)
+        cy = int((mid[q, 1] - ylo) / cell)
+        cx = min(max(cx, 0), nx - 1)
+        cy = min(max(cy, 0), ny - 1)
+        c = cy * nx + cx
+        piece_cell[q] = c
+        count[c + 1] += 1
+    for c in range(nx * ny):
+        count[c + 1] += count[c]
+    order = np.empty(total, np.int64)
+    fill = count[:-1].copy()
+    for q in range(total):
+        c = piece_cell[q]
+        order[fill[c]] = q
+        fill[c] += 1
+    return piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny
+
+
+@njit(cache=True, parallel=True)
 def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, cell,
-                     max_cells, out_count, pt_depth):
+                     max_cells, out_count, pt_depth, piece_len):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
 
     A pair is kept when the point's body ranks below the segment's body (``body_rank``:
@@ -74,12 +232,16 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     pair_law : (g, g) int64, law index or -1
     period : float, µm (0: not periodic)
     skin : float, µm
-    cell : float, µm, minimum cell size
+    cell : float, µm, minimum cell size: at least the largest reach ``skin + pt_depth`` plus
+        half of the longest piece (``piece_len``, or of the longest segment if not cut)
     max_cells : int64, cap on the number of cells (cells grow when it is exceeded)
     out_count : (1,) int64, out: number of candidates
     pt_depth : (n,) float, µm: how deep each point is in contact now; its reach is
         ``skin + pt_depth`` (``cell`` must cover the largest), so that a contact in progress
         is never dropped, however deep it has gone
+    piece_len : float, µm: segments longer than this are binned as pieces of at most this
+        length (each found once), so that a few long segments do not set the cell size
+        (0: every segment binned whole)
 
     Returns
     -------
@@ -87,131 +249,26 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     """
     n = x.shape[0]
     ns = seg.shape[0]
-    mid = np.empty((ns, 2))
-    for s in range(ns):
-        a = seg[s, 0]
-        b = seg[s, 1]
-        dx = min_image(x[b, 0] - x[a, 0], period)
-        mid[s, 0] = x[a, 0] + 0.5 * dx
-        mid[s, 1] = 0.5 * (x[a, 1] + x[b, 1])
-        if period > 0.0:
-            mid[s, 0] -= period * np.floor(mid[s, 0] / period)
-    # bounds
-    xlo = 0.0
-    xhi = period
-    if period <= 0.0:
-        xlo = np.inf
-        xhi = -np.inf
-        for i in range(n):
-            xlo = min(xlo, x[i, 0])
-            xhi = max(xhi, x[i, 0])
-    ylo = np.inf
-    yhi = -np.inf
-    for i in range(n):
-        ylo = min(ylo, x[i, 1])
-        yhi = max(yhi, x[i, 1])
     if n == 0 or ns == 0:
         out_count[0] = 0
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    while True:
-        nx = max(1, int((xhi - xlo) / cell)) if period > 0.0 else int((xhi - xlo) / cell) + 1
-        ny = int((yhi - ylo) / cell) + 1
-        if nx * ny <= max_cells:
-            break
-        cell *= 1.5
-    wx = (xhi - xlo) / nx if period > 0.0 else cell
-    # counting sort of segments by cell
-    seg_cell = np.empty(ns, np.int64)
-    count = np.zeros(nx * ny + 1, np.int64)
-    for s in range(ns):
-        cx = int((mid[s, 0] - xlo) / wx)
-        cy = int((mid[s, 1] - ylo) / cell)
-        cx = min(max(cx, 0), nx - 1)
-        cy = min(max(cy, 0), ny - 1)
-        c = cy * nx + cx
-        seg_cell[s] = c
-        count[c + 1] += 1
-    for c in range(nx * ny):
-        count[c + 1] += count[c]
-    order = np.empty(ns, np.int64)
-    fill = count[:-1].copy()
-    for s in range(ns):
-        c = seg_cell[s]
-        order[fill[c]] = s
-        fill[c] += 1
-    # neighbour columns, deduplicated for small periodic domains
-    ncol = 3 if nx >= 3 else nx
-    skin2 = skin * skin
-    # two passes: count, then fill
+    piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny = _cell_grid(
+        x, seg, period, piece_len, cell, max_cells)
+    # two passes over the points (on numba's threads; each point's candidates are its own):
+    # count, then fill
     per_pt = np.zeros(n + 1, np.int64)
-    for pas in range(2):
-        if pas == 1:
-            for i in range(n):
-                per_pt[i + 1] += per_pt[i]
-            cand_pt = np.empty(per_pt[n], np.int64)
-            cand_seg = np.empty(per_pt[n], np.int64)
-        for i in range(n):
-            if not pt_active[i]:
-                if pas == 0:
-                    per_pt[i + 1] = 0
-                continue
-            bi = pt_body[i]
-            gi = pt_group[i]
-            px = x[i, 0]
-            if period > 0.0:
-                px -= period * np.floor(px / period)
-            cx = int((px - xlo) / wx)
-            cy = int((x[i, 1] - ylo) / cell)
-            cx = min(max(cx, 0), nx - 1)
-            cy = min(max(cy, 0), ny - 1)
-            k = per_pt[i] if pas == 1 else 0
-            start = k
-            for oy in range(-1, 2):
-                yy = cy + oy
-                if yy < 0 or yy >= ny:
-                    continue
-                for oc in range(ncol):
-                    if ncol == 3:
-                        xx = cx + oc - 1
-                    else:
-                        xx = oc
-                    if period > 0.0:
-                        xx = xx % nx
-                    elif xx < 0 or xx >= nx:
-                        continue
-                    c = yy * nx + xx
-                    for q in range(count[c], count[c + 1]):
-                        s = order[q]
-                        a = seg[s, 0]
-                        if not pt_active[a]:
-                            continue
-                        bj = pt_body[a]
-                        if bj == bi or (body_rank[bi] > body_rank[bj] and not pt_corner[i]):
-                            continue
-                        if pair_law[gi, pt_group[a]] < 0:
-                            continue
-                        b = seg[s, 1]
-                        gap, xi, d2 = _point_segment(x[i, 0], x[i, 1], x[a, 0], x[a, 1],
-                                                     x[b, 0], x[b, 1], period)
-                        if d2 > skin2 and d2 > (skin + pt_depth[i]) ** 2:
-                            continue
-                        if pas == 0:
-                            k += 1
-                        else:
-                            cand_pt[k] = i
-                            cand_seg[k] = s
-                            k += 1
-            if pas == 0:
-                per_pt[i + 1] = k
-            else:
-                # insertion sort of this point's candidates by (segment body, segment)
-                for u in range(start + 1, k):
-                    sv = cand_seg[u]
-                    key = pt_body[seg[sv, 0]] * ns + sv
-                    w = u - 1
-                    while w >= start and pt_body[seg[cand_seg[w], 0]] * ns + cand_seg[w] > key:
-                        cand_seg[w + 1] = cand_seg[w]
-                        w -= 1
-                    cand_seg[w + 1] = sv
+    none = np.zeros(0, np.int64)
+    for i in prange(n):
+        per_pt[i + 1] = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+                                          pair_law, period, skin, pt_depth, piece_seg, piece_j, piece_n,
+                                          order, count, xlo, wx, ylo, cell, nx, ny, ns, False, 0, none, none)
+    for i in range(n):
+        per_pt[i + 1] += per_pt[i]
+    cand_pt = np.empty(per_pt[n], np.int64)
+    cand_seg = np.empty(per_pt[n], np.int64)
+    for i in prange(n):
+        _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
+                          skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell,
+                          nx, ny, ns, True, per_pt[i], cand_pt, cand_seg)
     out_count[0] = per_pt[n]
     return cand_pt, cand_seg
