@@ -10,7 +10,8 @@ grains (``--grain min_node_mass=0.5``): the same benchmark before and after a le
 For the demo (cases/wear_demo.toml) and the paper's full scene (cases/wear_paper.toml), two
 stages each: the compaction as the case starts it, and sliding (the same scene with the
 workpiece sliding from t = 0 at its final velocity under its full load, no damper:
-`benchmarks/wear_paper_probe.py`'s variant). For each it prints the set-up time, the wall
+`benchmarks/wear_paper_probe.py`'s variant). For each it prints the set-up time (with 5 steps
+and the model's one-off eigensolve of the first estimate at a deformed state), the wall
 time per step split by phase (`hybrid run --profile`'s table), the step and the critical
 step, what bounds the critical step (`hybrid.integrate.limit_text`: bulk waves, bonds or
 contact, on which side, which pair of groups, body and boundary point), the squared
@@ -48,8 +49,11 @@ def _omega2(scene):
 def measure(case, stage, steps):
     t0 = time.perf_counter()
     scene = hybrid.build_scene(case)
-    setup = time.perf_counter() - t0
     scene.step(5)  # touch every array once
+    for c in scene.model.components:  # a one-off of the model, computed at the first estimate
+        if hasattr(c, "gram_eigenvalue"):  # at a deformed state (an eigensolve, seconds here)
+            c.gram_eigenvalue()
+    setup = time.perf_counter() - t0
     prof = Profile()
     counts0 = scene.state.timestep["counts"].copy()
     t_sim0 = scene.state.t

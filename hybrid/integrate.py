@@ -61,8 +61,9 @@ def _estimate(model, state):
     w2 = 0.0
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
+    change = _bulk_changes(model, state)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
-        bulk, cont = model.omega2_bulk[ci] + c.bulk_omega2_change(cs), c.omega2_contact(cs, rec)
+        bulk, cont = model.omega2_bulk[ci] + change[ci], c.omega2_contact(cs, rec)
         if bulk + cont > best[0]:
             best = (bulk + cont, ci, cont)
         w2 = max(w2, bulk + cont)
@@ -81,6 +82,25 @@ def _estimate(model, state):
         lim[2:] = _stiffest_record(model, ci, rec)
         lim[0] = 2 if lim[4] >= 0 and iface.law_is_czm[lim[4]] else 3
     return _critical(model, w2, rate, rec), lim
+
+
+def _bulk_changes(model, state):
+    """Each component's bound on the stiffening of its bulk at the state's strain
+    (`bulk_omega2_change`: a tangent pass over every Gauss point), computed by an estimate
+    that follows a neighbour-list rebuild.  With ``dt_contact_reach`` the estimates made
+    between two rebuilds, for the contacts' reach only (`_moved_past_reach`), keep the
+    value of the rebuild's estimate, as a step of the default mode keeps its whole estimate
+    until the next rebuild (``state.timestep["bulk_change"]`` = [rebuild count, one value
+    per component], saved in checkpoints)."""
+    si = state.iface
+    key = float(si["n_rebuilds"][0]) if "n_rebuilds" in si else -1.0
+    old = state.timestep.get("bulk_change")
+    if (model.dt_contact_reach is not None and key >= 0.0 and old is not None
+            and len(old) == len(model.components) + 1 and old[0] == key):
+        return old[1:]
+    change = np.array([c.bulk_omega2_change(cs) for c, cs in zip(model.components, state.comp)], np.float64)
+    state.timestep["bulk_change"] = np.r_[key, change]
+    return change
 
 
 def _critical(model, w2, rate, rec):
@@ -167,9 +187,10 @@ def _estimate_assembled(model, state, rec):
     mc = _select(rec, ~rec["skip"]) if rec["count"] else rec
     best = (-1.0, -1, 0.0, 0.0)  # (total, component, its Mohr-Coulomb part, its stiffening)
     rate = 0.0
+    change = _bulk_changes(model, state)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
         b = c.omega2_contact(cs, mc)
-        g = c.bulk_omega2_change(cs)  # the tangent at large strain, added (Weyl)
+        g = change[ci]  # the tangent at large strain, added (Weyl)
         total = b + g + (w2_bonded if coupled[ci] else 0.0)
         if total > best[0]:
             best = (total, ci, b, g)

@@ -182,3 +182,57 @@ def test_an_estimate_rebuilds_the_lists_once_points_have_moved_past_what_the_rea
     _choose_dt(sc.model, st)
     assert int(st.iface["n_rebuilds"][0]) == n0 + 1
     assert np.array_equal(st.iface["x_ref"], st.iface["x"])
+
+
+def _grains(reach):
+    """Two neo-Hookean meshfree grains thrown at each other over a fixed wall, periodic."""
+    L = 8.0
+    bodies = [{"name": "wall", "group": "wall", "model": "rigid", "material": "rock",
+               "rectangle": [0.0, -1.0, L, 0.0], "node_spacing": 0.25, "fixed": True}]
+    bodies += [{"name": f"g{k}", "group": "grains", "model": "meshfree", "material": "co",
+                "rectangle": [0.6 + 4 * k, 0.05, 3.4 + 4 * k, 1.55], "node_spacing": 0.25,
+                "velocity": [30.0 * (1 - 2 * k), -10.0]} for k in range(2)]
+    case = {"run": {"duration": 0.05, "periodic_x": L, "dt_safety": 0.5, "output_interval": 0.01},
+            "materials": {"co": {"model": "neo-hookean", "E": 2110.0, "nu": 0.3, "density": 8900.0},
+                          "rock": {"model": "rigid", "density": 2700.0}},
+            "bodies": bodies,
+            "contacts": [mc("grains", "grains"), mc("grains", "wall")]}
+    if reach is not None:
+        case["run"]["dt_contact_reach"] = reach
+    return case
+
+
+@pytest.mark.parametrize("reach", [None, 0.25])
+def test_the_bulk_stiffening_is_computed_at_the_estimates_that_follow_a_rebuild(monkeypatch, tmp_path, reach):
+    """The tangent pass (`bulk_omega2_change`) runs at every estimate of the default mode
+    (each follows a rebuild); with the reach, the estimates between two rebuilds keep the
+    value of the rebuild's, and a checkpoint carries it (the resumed scene keeps its bits)."""
+    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
+    from hybrid.meshfree.component import MeshfreeComponent
+
+    calls, box = [], {}
+    real = MeshfreeComponent.bulk_omega2_change
+
+    def counted(self, st):
+        if "scene" in box:
+            calls.append(int(box["scene"].state.iface["n_rebuilds"][0]))
+        return real(self, st)
+
+    monkeypatch.setattr(MeshfreeComponent, "bulk_omega2_change", counted)
+    sc = box["scene"] = hybrid.build_scene(_grains(reach))
+    n0 = int(sc.state.timestep["counts"].sum())
+    sc.step(300)
+    estimates = int(sc.state.timestep["counts"].sum()) - n0
+    assert sc.state.timestep["bulk_change"][1:].max() > 0.0  # strained: the pass counts
+    if reach is None:
+        assert len(calls) == estimates
+    else:
+        assert len(calls) == len(set(calls)) < 0.6 * estimates  # once per rebuild
+    save_checkpoint(tmp_path / "c.checkpoint", sc)
+    b = load_checkpoint(tmp_path / "c.checkpoint")
+    sc.step(200)
+    b.step(200)
+    assert sc.state.t == b.state.t and sc.state.dt == b.state.dt
+    sa, sb = sc.state.arrays(), b.state.arrays()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k
