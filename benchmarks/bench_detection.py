@@ -4,9 +4,9 @@
                                          [--threads 2] [--repeat 5]
 
 Builds the case's scene (for the paper's scene about a minute), then times the neighbour-list
-rebuild's candidate search (`hybrid.kernels.detection.build_candidates`, the best of
-``--repeat`` calls) with segments longer than ``factor`` median boundary segments binned as
-pieces (`Interface.PIECE_FACTOR`; 0: every segment binned whole, the cell set by the longest
+rebuild's candidate search (`hybrid.kernels.detection.build_candidates`, threaded with
+``--threads`` above 1; the best of ``--repeat`` calls) with segments longer than ``factor``
+median boundary segments binned as pieces (`Interface.PIECE_FACTOR`; 0: every segment binned whole, the cell set by the longest
 segment, as before pieces), and prints the cell size, the number of pieces and the time.
 Every factor must give the same candidates, in the same order (checked). Nothing here is a
 test: the times depend on the machine and its load.
@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 
 import hybrid  # noqa: E402
 from hybrid.laws.mohr_coulomb import MC_HIST_PEN  # noqa: E402
-from hybrid.kernels.detection import build_candidates, min_image  # noqa: E402
+from hybrid.kernels.detection import build_candidates, build_candidates_parallel, min_image  # noqa: E402
 
 
 def main(argv=None):
@@ -53,6 +53,7 @@ def main(argv=None):
           f"longest {slen.max():.4g} um; skin {iface.skin:.4g} um")
     print(f"{'factor':>7} {'piece (um)':>11} {'min cell':>10} {'pieces':>9} {'candidates':>11} {'ms':>8}")
     ref = None
+    kernel = build_candidates_parallel if a.threads > 1 else build_candidates
     for fac in a.factors:
         piece = fac * float(np.median(slen))
         half = 0.5 * (min(slen.max(), piece) if piece > 0 else slen.max())
@@ -61,7 +62,7 @@ def main(argv=None):
         for _ in range(a.repeat):
             cnt = np.zeros(1, np.int64)
             t1 = time.perf_counter()
-            cp, cs = build_candidates(x, iface.seg, iface.pt_body, iface.pt_group, st["pt_active"], iface.pt_corner,
+            cp, cs = kernel(x, iface.seg, iface.pt_body, iface.pt_group, st["pt_active"], iface.pt_corner,
                                       iface.body_rank, iface.pair_law, iface.period, iface.skin, cell,
                                       iface.max_cells, cnt, depth, piece)
             best = min(best, time.perf_counter() - t1)

@@ -17,7 +17,7 @@ from ..geometry import min_image
 from ..kernels.bonds import bond_forces, bond_forces_parallel
 from ..kernels.contact_forces import mohr_coulomb_forces
 from ..kernels.contact_geometry import CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry
-from ..kernels.detection import build_candidates, max_displacement
+from ..kernels.detection import build_candidates, build_candidates_parallel, max_displacement
 from ..laws.czm import HIST_BROKEN, HIST_D, czm_law_params, czm_new_history
 from ..laws.mohr_coulomb import MC_HIST_E_T, MC_HIST_LEN, MC_HIST_PEN, mc_law_params, mc_new_history
 
@@ -50,6 +50,8 @@ class Interface:
         self.period = float(period) if period else 0.0
         # [run] threads > 1: the bonds' laws in parallel (the serial kernel's bits)
         self._bond_kernel = bond_forces_parallel if int(threads) > 1 else bond_forces
+        # and the detection's points (the same candidates)
+        self._detect = build_candidates_parallel if int(threads) > 1 else build_candidates
         self.group_names = list(group_names)
         self.components = components
         offs = [0]
@@ -351,7 +353,7 @@ class Interface:
         if "grp_hist" in st and len(st["grp_hist"]):
             np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
         cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * min(lmax, self.piece_len)) * 1.000001
-        cand_pt, cand_seg = build_candidates(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
+        cand_pt, cand_seg = self._detect(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
                                              self.pt_corner, self.body_rank,
                                              self.pair_law, self.period, self.skin, cell,
                                              self.max_cells, cnt, depth, self.piece_len)

@@ -12,7 +12,7 @@ mesh) then no longer set the cell size for every point.  x may be periodic (peri
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["build_candidates", "max_displacement", "min_image"]
+__all__ = ["build_candidates", "build_candidates_parallel", "max_displacement", "min_image"]
 
 
 @njit(cache=True, inline="always")
@@ -210,7 +210,22 @@ def _cell_grid(x, seg, period, piece_len, cell, max_cells):
     return piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
+def _scan(lo, hi, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
+          grid, per_pt, fill, cand_pt, cand_seg):
+    """Points ``lo`` to ``hi``: their candidate counts into ``per_pt[i + 1]`` (``fill``
+    False), or their candidates written from the offsets ``per_pt[i]`` (``fill`` True)."""
+    piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny = grid
+    ns = seg.shape[0]
+    for i in range(lo, hi):
+        k = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
+                              skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell,
+                              nx, ny, ns, fill, per_pt[i] if fill else 0, cand_pt, cand_seg)
+        if not fill:
+            per_pt[i + 1] = k
+
+
+@njit(cache=True)
 def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, cell,
                      max_cells, out_count, pt_depth, piece_len):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
@@ -248,27 +263,52 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     cand_pt, cand_seg : (m,) int64, sorted by point, then segment body, then segment
     """
     n = x.shape[0]
-    ns = seg.shape[0]
-    if n == 0 or ns == 0:
-        out_count[0] = 0
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny = _cell_grid(
-        x, seg, period, piece_len, cell, max_cells)
-    # two passes over the points (on numba's threads; each point's candidates are its own):
-    # count, then fill
     per_pt = np.zeros(n + 1, np.int64)
-    none = np.zeros(0, np.int64)
-    for i in prange(n):
-        per_pt[i + 1] = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
-                                          pair_law, period, skin, pt_depth, piece_seg, piece_j, piece_n,
-                                          order, count, xlo, wx, ylo, cell, nx, ny, ns, False, 0, none, none)
-    for i in range(n):
-        per_pt[i + 1] += per_pt[i]
-    cand_pt = np.empty(per_pt[n], np.int64)
-    cand_seg = np.empty(per_pt[n], np.int64)
-    for i in prange(n):
-        _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
-                          skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell,
-                          nx, ny, ns, True, per_pt[i], cand_pt, cand_seg)
+    cand_pt = np.zeros(0, np.int64)
+    cand_seg = np.zeros(0, np.int64)
+    if n and seg.shape[0]:
+        grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
+        _scan(0, n, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
+              grid, per_pt, False, cand_pt, cand_seg)
+        cand_pt, cand_seg = _allocate(per_pt)
+        _scan(0, n, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
+              grid, per_pt, True, cand_pt, cand_seg)
     out_count[0] = per_pt[n]
     return cand_pt, cand_seg
+
+
+#: points per task of the threaded detection
+CHUNK = 1024
+
+
+@njit(cache=True, parallel=True)
+def build_candidates_parallel(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
+                              cell, max_cells, out_count, pt_depth, piece_len):
+    """:func:`build_candidates` (same arguments) with the points scanned in chunks on numba's
+    threads (``[run] threads`` > 1): each point's candidates are its own, so they are the
+    same, in the same order."""
+    n = x.shape[0]
+    per_pt = np.zeros(n + 1, np.int64)
+    cand_pt = np.zeros(0, np.int64)
+    cand_seg = np.zeros(0, np.int64)
+    if n and seg.shape[0]:
+        grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
+        m = (n + CHUNK - 1) // CHUNK
+        for c in prange(m):
+            _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+                  pair_law, period, skin, pt_depth, grid, per_pt, False, cand_pt, cand_seg)
+        cand_pt, cand_seg = _allocate(per_pt)
+        for c in prange(m):
+            _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+                  pair_law, period, skin, pt_depth, grid, per_pt, True, cand_pt, cand_seg)
+    out_count[0] = per_pt[n]
+    return cand_pt, cand_seg
+
+
+@njit(cache=True)
+def _allocate(per_pt):
+    """Counts to offsets (in place) and the candidate arrays they size."""
+    n = per_pt.shape[0] - 1
+    for i in range(n):
+        per_pt[i + 1] += per_pt[i]
+    return np.empty(per_pt[n], np.int64), np.empty(per_pt[n], np.int64)

@@ -2,14 +2,14 @@
 
 The scenes mix short boundary segments with a few long ones (the coarse edge of a graded
 mesh), which the detection bins as pieces: each pair must be found once, none missed, and in
-the documented order, whatever the binning length, the period and the thread count.
+the documented order, whatever the binning length and the period, serial or threaded.
 """
 
 import numba
 import numpy as np
 import pytest
 
-from hybrid.kernels.detection import build_candidates, min_image
+from hybrid.kernels.detection import build_candidates, build_candidates_parallel, min_image
 
 
 def _polygon(cx, cy, r, n, rng):
@@ -76,9 +76,10 @@ def _brute(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law,
     return out
 
 
+@pytest.mark.parametrize("kernel", [build_candidates, build_candidates_parallel], ids=["serial", "threads"])
 @pytest.mark.parametrize("period", [0.0, 10.0])
 @pytest.mark.parametrize("piece", [0.0, 0.05, 0.15, 0.6])
-def test_the_candidates_are_those_of_a_brute_force_scan(period, piece):
+def test_the_candidates_are_those_of_a_brute_force_scan(period, piece, kernel):
     rng = np.random.default_rng(7)
     x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, depth = _scene(rng, period)
     skin = 0.25
@@ -89,8 +90,8 @@ def test_the_candidates_are_those_of_a_brute_force_scan(period, piece):
     half = 0.5 * (min(lmax, piece) if piece > 0 else lmax)
     cell = (skin + depth.max() + half) * 1.000001
     cnt = np.zeros(1, np.int64)
-    cp, cs = build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
-                              cell, 4 * (len(x) + len(seg)) + 64, cnt, depth, piece)
+    cp, cs = kernel(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
+                    cell, 4 * (len(x) + len(seg)) + 64, cnt, depth, piece)
     want = _brute(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, depth)
     assert cnt[0] == len(cp) == len(want)
     assert list(zip(cp.tolist(), cs.tolist())) == want
@@ -101,18 +102,16 @@ def test_the_candidates_are_those_of_a_brute_force_scan(period, piece):
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
-def test_the_candidates_do_not_depend_on_the_thread_count():
+def test_the_threaded_kernel_gives_the_serial_candidates_at_every_thread_count():
     rng = np.random.default_rng(3)
-    args = _scene(rng, 10.0)
-    x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, depth = args
-    res = []
+    x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, depth = _scene(rng, 10.0)
+    args = (x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, 10.0, 0.12, 0.4, 10 ** 6)
+    want = build_candidates(*args, np.zeros(1, np.int64), depth, 0.15)
     before = numba.get_num_threads()
     try:
         for nt in (1, 2):
             numba.set_num_threads(nt)
-            cnt = np.zeros(1, np.int64)
-            res.append(build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, 10.0,
-                                        0.12, 0.4, 10 ** 6, cnt, depth, 0.15))
+            got = build_candidates_parallel(*args, np.zeros(1, np.int64), depth, 0.15)
+            assert np.array_equal(want[0], got[0]) and np.array_equal(want[1], got[1])
     finally:
         numba.set_num_threads(before)
-    assert np.array_equal(res[0][0], res[1][0]) and np.array_equal(res[0][1], res[1][1])
