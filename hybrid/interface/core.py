@@ -352,11 +352,11 @@ class Interface:
         depth = np.zeros(len(x))
         if "grp_hist" in st and len(st["grp_hist"]):
             np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
-        cell = (self.skin + float(depth.max(initial=0.0)) + 0.5 * min(lmax, self.piece_len)) * 1.000001
+        half = 0.5 * (min(lmax, self.piece_len) if self.piece_len > 0.0 else lmax)  # of the longest piece
+        cell = (self.skin + float(depth.max(initial=0.0)) + half) * 1.000001
         cand_pt, cand_seg = self._detect(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
-                                             self.pt_corner, self.body_rank,
-                                             self.pair_law, self.period, self.skin, cell,
-                                             self.max_cells, cnt, depth, self.piece_len)
+                                         self.pt_corner, self.body_rank, self.pair_law, self.period, self.skin,
+                                         cell, self.max_cells, cnt, depth, self.piece_len)
         ng = np.zeros(1, np.int64)
         start, gpt, gbody = candidate_groups(cand_pt, cand_seg, self.seg, self.pt_body, ng)
         nbod = len(self.body_group)
