@@ -286,21 +286,21 @@ def build_candidates_parallel(x, seg, pt_body, pt_group, pt_active, pt_corner, b
                               cell, max_cells, out_count, pt_depth, piece_len):
     """:func:`build_candidates` (same arguments) with the points scanned in chunks on numba's
     threads (``[run] threads`` > 1): each point's candidates are its own, so they are the
-    same, in the same order."""
+    same, in the same order.  A scene of one chunk or less is scanned by the serial kernel."""
     n = x.shape[0]
+    if n <= CHUNK or seg.shape[0] == 0:
+        return build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
+                                cell, max_cells, out_count, pt_depth, piece_len)
+    grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
     per_pt = np.zeros(n + 1, np.int64)
-    cand_pt = np.zeros(0, np.int64)
-    cand_seg = np.zeros(0, np.int64)
-    if n and seg.shape[0]:
-        grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
-        m = (n + CHUNK - 1) // CHUNK
-        for c in prange(m):
-            _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
-                  pair_law, period, skin, pt_depth, grid, per_pt, False, cand_pt, cand_seg)
-        cand_pt, cand_seg = _allocate(per_pt)
-        for c in prange(m):
-            _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
-                  pair_law, period, skin, pt_depth, grid, per_pt, True, cand_pt, cand_seg)
+    m = (n + CHUNK - 1) // CHUNK
+    for c in prange(m):
+        _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+              pair_law, period, skin, pt_depth, grid, per_pt, False, per_pt[:0], per_pt[:0])
+    cand_pt, cand_seg = _allocate(per_pt)
+    for c in prange(m):
+        _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+              pair_law, period, skin, pt_depth, grid, per_pt, True, cand_pt, cand_seg)
     out_count[0] = per_pt[n]
     return cand_pt, cand_seg
 

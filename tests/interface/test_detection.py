@@ -9,7 +9,7 @@ import numba
 import numpy as np
 import pytest
 
-from hybrid.kernels.detection import build_candidates, build_candidates_parallel, min_image
+from hybrid.kernels.detection import CHUNK, build_candidates, build_candidates_parallel, min_image
 
 
 def _polygon(cx, cy, r, n, rng):
@@ -105,6 +105,7 @@ def test_the_candidates_are_those_of_a_brute_force_scan(period, piece, kernel):
 def test_the_threaded_kernel_gives_the_serial_candidates_at_every_thread_count():
     rng = np.random.default_rng(3)
     x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, depth = _scene(rng, 10.0)
+    assert len(x) > CHUNK  # more than one chunk: the threaded scan runs
     args = (x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, 10.0, 0.12, 0.4, 10 ** 6)
     want = build_candidates(*args, np.zeros(1, np.int64), depth, 0.15)
     before = numba.get_num_threads()
