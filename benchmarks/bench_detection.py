@@ -24,7 +24,6 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 import hybrid  # noqa: E402
-from hybrid.laws.mohr_coulomb import MC_HIST_PEN  # noqa: E402
 from hybrid.kernels.detection import build_candidates, build_candidates_parallel, min_image  # noqa: E402
 
 
@@ -46,9 +45,6 @@ def main(argv=None):
     d = x[iface.seg[:, 1]] - x[iface.seg[:, 0]]
     d[:, 0] = min_image(d[:, 0], iface.period)
     slen = np.sqrt((d ** 2).sum(1))
-    depth = np.zeros(len(x))
-    if len(st.get("grp_hist", ())):
-        np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
     print(f"{len(x)} boundary points, {len(slen)} segments: median {np.median(slen):.4g} um, "
           f"longest {slen.max():.4g} um; skin {iface.skin:.4g} um")
     print(f"{'factor':>7} {'piece (um)':>11} {'min cell':>10} {'pieces':>9} {'candidates':>11} {'ms':>8}")
@@ -56,8 +52,8 @@ def main(argv=None):
     kernel = build_candidates_parallel if a.threads > 1 else build_candidates
     for fac in a.factors:
         piece = fac * float(np.median(slen))
-        half = 0.5 * (min(slen.max(), piece) if piece > 0 else slen.max())
-        cell = (iface.skin + depth.max() + half) * 1.000001
+        iface.piece_len = piece  # the rebuild's own cell and reach at this length
+        depth, cell = iface.detection_reach(st)
         best = np.inf
         for _ in range(a.repeat):
             cnt = np.zeros(1, np.int64)

@@ -327,6 +327,21 @@ class Interface:
         disp = max_displacement(st["x"], st["x_ref"], self.period)
         return 2.0 * disp > self.REBUILD_FRACTION * self.skin
 
+    def detection_reach(self, st):
+        """(depth per point, minimum cell) of a candidate search at the state's positions: a
+        point in contact keeps its reach however deep it has gone (a contact in progress is
+        never dropped by a rebuild), and the cell covers the deepest reach plus half the
+        longest piece (`Interface.piece_len`; the longest segment when nothing is cut)."""
+        x = st["x"]
+        d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
+        d[:, 0] = min_image(d[:, 0], self.period)
+        lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
+        depth = np.zeros(len(x))
+        if "grp_hist" in st and len(st["grp_hist"]):
+            np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
+        half = 0.5 * (min(lmax, self.piece_len) if self.piece_len > 0.0 else lmax)
+        return depth, (self.skin + float(depth.max(initial=0.0)) + half) * 1.000001
+
     def rebuild(self, st):
         """New candidate lists; contact history carried over by (point, body) key."""
         if not self.active:
@@ -344,16 +359,7 @@ class Interface:
                                    f"point {k - int(np.flatnonzero(self.pt_body == self.pt_body[k])[0])} of "
                                    f"body {int(self.pt_body[k])}): the state has blown up; `hybrid run` "
                                    "and `hybrid.run` stop at the step that made it (`hybrid.guard.check_step`)")
-        d = x[self.seg[:, 1]] - x[self.seg[:, 0]]
-        d[:, 0] = min_image(d[:, 0], self.period)
-        lmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d))))
-        # a point in contact keeps its reach however deep it has gone (a contact in progress
-        # is never dropped by a rebuild)
-        depth = np.zeros(len(x))
-        if "grp_hist" in st and len(st["grp_hist"]):
-            np.maximum.at(depth, st["grp_pt"], st["grp_hist"][:, MC_HIST_PEN])
-        half = 0.5 * (min(lmax, self.piece_len) if self.piece_len > 0.0 else lmax)  # of the longest piece
-        cell = (self.skin + float(depth.max(initial=0.0)) + half) * 1.000001
+        depth, cell = self.detection_reach(st)
         cand_pt, cand_seg = self._detect(x, self.seg, self.pt_body, self.pt_group, st["pt_active"],
                                          self.pt_corner, self.body_rank, self.pair_law, self.period, self.skin,
                                          cell, self.max_cells, cnt, depth, self.piece_len)
