@@ -161,7 +161,7 @@ def mass_scaler(model, state):
     from .mass_scaling import BondMassScaling
 
     sms = state.scratch.get("mass_scaling")
-    if sms is None or sms.n_intact != _intact_bonds(state):
+    if sms is None or sms.n_intact != _intact_bonds(state) or not sms.acts_on(state):
         try:
             sms = state.scratch["mass_scaling"] = BondMassScaling(model, state)
         except ValueError as exc:

@@ -43,6 +43,7 @@ class BondMassScaling:
 
         iface = model.interface
         si = state.iface
+        self._states = list(state.comp)
         self.parts = []  # (component, its state, DOF shape, offset, size)
         jac_blocks = []
         off = 0
@@ -128,6 +129,11 @@ class BondMassScaling:
         for ci, comp in enumerate(model.components):
             lo, hi = comp.point_offset, comp.point_offset + comp.n_boundary
             self.coupled[ci] |= bool(np.any((pts >= lo) & (pts < hi)))
+
+    def acts_on(self, state):
+        """Whether this scaling reads and writes the arrays of ``state`` (it keeps the
+        component dicts of the state it was built on)."""
+        return len(state.comp) == len(self._states) and all(a is b for a, b in zip(state.comp, self._states))
 
     def velocities(self):
         """The velocities of the DOFs the bonds move (`free` order, a copy)."""

@@ -155,6 +155,9 @@ def load_checkpoint(path, case=None):
         state.wear = {n: np.array(a) for n, a in f["wear"].items()} if "wear" in f else {}
         state.timestep = {n: np.array(a) for n, a in f["timestep"].items()} if "timestep" in f else {}
         sc = json.loads(f.attrs["scalars"])
+    # objects derived from the arrays of the scene's first state (the factorised mass of
+    # bond_mass_scaling reads and writes that state's arrays): rebuilt from the restored ones
+    state.scratch.clear()
     state.t = sc.pop("t")
     state.step = int(sc.pop("step"))
     state.dt = sc.pop("dt")
