@@ -395,8 +395,19 @@ def _refresh_candidates(model, state, f):
         iface.rebuild(si)
 
 
+def _kick_correction(sms, state):
+    """`BondMassScaling.kick_correction` of the current forces, made once per force
+    evaluation (`_forces` drops it) and by the scaling that made it: the second half kick of
+    a step and the first of the next share one solve."""
+    got = state.scratch.get("kick_correction")
+    if got is None or got[0] is not sms:
+        got = state.scratch["kick_correction"] = (sms, sms.kick_correction())
+    return got[1]
+
+
 def _forces(model, state, dt, prof=None):
     t = state.t
+    state.scratch.pop("kick_correction", None)
     for c, cs in zip(model.components, state.comp):
         _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
     iface = model.interface
@@ -429,21 +440,22 @@ def step(model, state, dt=None, profile=None):
     comps = model.components
     prof = profile
     sms = mass_scaler(model, state)
-    v0 = sms.velocities() if sms is not None else None
+    if sms is not None:
+        corr = _timed(prof, "mass scaling", _kick_correction, sms, state)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t + 0.5 * h)
     if sms is not None:
-        _timed(prof, "mass scaling", sms.correct, v0)
+        _timed(prof, "mass scaling", sms.apply, corr, 0.5 * h)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: drift", c.drift, cs, h, state.t)
     state.t += h
     rebuilt = _forces(model, state, h, prof)
     if sms is not None:
-        v0 = sms.velocities()
+        corr = _timed(prof, "mass scaling", _kick_correction, sms, state)
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: kick", c.kick, cs, 0.5 * h, state.t)
     if sms is not None:
-        _timed(prof, "mass scaling", sms.correct, v0)
+        _timed(prof, "mass scaling", sms.apply, corr, 0.5 * h)
     state.step += 1
     if prof is not None:
         prof.n += 1

@@ -14,7 +14,12 @@ component's `point_jacobian`, constant).  With ``M' = M + alpha K_bond``:
 * the kick solves ``M' dv = h f`` exactly by Woodbury: ``dv = dv0 - M^-1 B^T S^-1 B dv0``
   with ``dv0 = h M^-1 f`` the lumped kick every component already makes and
   ``S = diag(1 / (alpha k)) + B M^-1 B^T`` (2 n_bonds square, sparse: bonds that share
-  nodes), factorised once (SuperLU) and again when bonds break;
+  nodes), factorised once (SuperLU) and again when bonds break, and solved by
+  `hybrid.kernels.sparse_solve` (a few ms on the paper's bonds, against 18 ms for SuperLU's
+  own solve);
+* both half kicks of a force evaluation share one solve: the correction of ``dv0 = s M^-1
+  f`` is ``s`` times that of ``M^-1 f`` (`kick_correction`, made from the forces, so that a
+  resumed run makes it from the checkpoint's forces with the same bits);
 * the kinetic energy is ``v^T M' v / 2``: the ledger adds ``alpha sum_b k_b |B_b v|^2 / 2``.
 
 Imposed DOFs keep their imposed velocities (their columns of B are dropped).  Bonds on rigid
@@ -22,6 +27,8 @@ bodies (whose J turns with them) are refused.
 """
 
 import numpy as np
+
+from hybrid.kernels.sparse_solve import lu_factors, lu_solve
 
 __all__ = ["BondMassScaling"]
 
@@ -109,18 +116,21 @@ class BondMassScaling:
         self.minv = minv[touched]
         # per component: (its DOF array, flat view, the rows of `free` in it, their local index)
         self._where = []
+        self._force_keys = []  # the force array beside each entry of _where
         for c, cs, shape, off, size in self.parts:
             lo, hi = np.searchsorted(touched, [off, off + size])
             if hi > lo:
                 if not cs[c.dof_keys[0]].flags.c_contiguous:
                     raise ValueError(f"the {c.kind} component's DOF velocities are not contiguous")
                 self._where.append((c.dof_keys[0], cs, lo, hi, touched[lo:hi] - off))
+                self._force_keys.append(c.dof_keys[1])
         self.B = B
         self.BT = B.T.tocsr()
         S = sp.diags(1.0 / (self.alpha * self.k)) + (B @ sp.diags(self.minv) @ self.BT)
         # minimum degree on S + S^T: half the fill of the default column ordering on the
         # paper's scene (1.9e6 against 3.3e6 entries in L + U, 21 against 29 ms a solve)
         self.lu = splu(S.tocsc(), permc_spec="MMD_AT_PLUS_A") if nb else None
+        self._factors = lu_factors(self.lu) if nb else None
         self.n_dof = n_dof
         self.n_bonds = nb
         self.bulk = bulk
@@ -142,16 +152,38 @@ class BondMassScaling:
             v[lo:hi] = cs[key].reshape(-1)[idx]
         return v
 
+    def _solve(self, r):
+        return lu_solve(*self._factors, np.ascontiguousarray(r, np.float64))
+
     def correct(self, v_before):
         """Turn the lumped kick that took the velocities from ``v_before`` (`velocities`)
         to the current ones into the kick of ``M'`` (in place in the components' states)."""
         if self.lu is None:
             return
         v = self.velocities()
-        y = self.lu.solve(self.B @ (v - v_before))
-        v -= self.minv * (self.BT @ y)
+        v -= self.minv * (self.BT @ self._solve(self.B @ (v - v_before)))
         for key, cs, lo, hi, idx in self._where:
             cs[key].reshape(-1)[idx] = v[lo:hi]
+
+    def kick_correction(self):
+        """``c = M^-1 B^T S^-1 B M^-1 f`` on the DOFs the bonds move (`free` order), f the
+        components' current forces: the kick ``v += s M'^-1 f`` is the lumped kick followed
+        by ``v -= s c`` (`apply`).  None without bonds."""
+        if self.lu is None:
+            return None
+        a = np.empty(len(self.free))
+        for (_, cs, lo, hi, idx), fkey in zip(self._where, self._force_keys):
+            a[lo:hi] = cs[fkey].reshape(-1)[idx]
+        a *= self.minv
+        return self.minv * (self.BT @ self._solve(self.B @ a))
+
+    def apply(self, c, s):
+        """``v -= s c`` on the DOFs the bonds move (after the lumped kick of ``s``)."""
+        if c is None:
+            return
+        for key, cs, lo, hi, idx in self._where:
+            v = cs[key].reshape(-1)
+            v[idx] -= s * c[lo:hi]
 
     def added_kinetic(self):
         """``alpha sum_b k_b |B_b v|^2 / 2`` (µJ/m): the kinetic energy the added mass carries."""

@@ -97,6 +97,78 @@ def test_mass_scaling_runs_and_rolls_back(tmp_path):
     assert twin.scratch == {} and mass_scaler(sc.model, twin).n_bonds == mass_scaler(sc.model, sc.state).n_bonds
 
 
+def test_the_triangular_solves_match_superlu_on_random_sparse_systems():
+    """`hybrid.kernels.sparse_solve` against SuperLU's own solve: symmetric positive definite
+    systems like the scaling's S, and a non-symmetric one whose pivoting permutes rows."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    from hybrid.kernels.sparse_solve import lu_factors, lu_solve
+
+    rng = np.random.default_rng(4)
+    for n, sym in ((1, True), (40, True), (300, True), (300, False)):
+        A = sp.random(n, n, density=min(1.0, 6.0 / n), random_state=rng, format="csr")
+        A = A @ A.T + sp.identity(n) if sym else A + sp.diags(rng.uniform(-3, 3, n)) + sp.random(n, n, 0.02, random_state=rng)
+        lu = splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        if not sym:
+            assert not np.array_equal(lu.perm_r, lu.perm_c)  # rows pivoted: both maps count
+        b = rng.standard_normal(n)
+        x = lu_solve(*lu_factors(lu), b)
+        want = lu.solve(b)
+        assert np.allclose(x, want, rtol=1e-10, atol=1e-12 * np.abs(want).max())
+        assert np.abs(A @ x - b).max() < 1e-9 * np.abs(b).max()
+
+
+def _kdk_with_correct(sc, h):
+    """One step as `hybrid.integrate.step` made it before the half kicks shared their
+    solve: each half kick corrected by its own velocity difference (`correct`)."""
+    from hybrid.integrate import _forces
+
+    m, st = sc.model, sc.state
+    sms = mass_scaler(m, st)
+    v0 = sms.velocities()
+    for c, cs in zip(m.components, st.comp):
+        c.kick(cs, 0.5 * h, st.t + 0.5 * h)
+    sms.correct(v0)
+    for c, cs in zip(m.components, st.comp):
+        c.drift(cs, h, st.t)
+    st.t += h
+    _forces(m, st, h)
+    v0 = sms.velocities()
+    for c, cs in zip(m.components, st.comp):
+        c.kick(cs, 0.5 * h, st.t)
+    sms.correct(v0)
+    st.step += 1
+
+
+def test_the_half_kicks_share_one_solve_and_step_as_two_would():
+    """One solve per force evaluation (`kick_correction` scaled by each half kick's step),
+    against a step whose half kicks each solve for their own velocity change: the same
+    motion to round-off, and one solve per force evaluation."""
+    a, b = hybrid.build_scene(scaled()), hybrid.build_scene(scaled())
+    for sc in (a, b):
+        rng = np.random.default_rng(5)
+        for c, cs in zip(sc.model.components, sc.state.comp):
+            cs[c.dof_keys[0]] += 1e-2 * rng.standard_normal(cs[c.dof_keys[0]].shape)
+    sms = mass_scaler(a.model, a.state)
+    calls = []
+    real = sms._solve
+    sms._solve = lambda r: calls.append(1) or real(r)
+    hs = a.state.dt * np.array([0.9, 0.5, 0.7, 0.9, 0.3] * 8)  # the step may change between steps
+    for h in hs:
+        a.step(dt=h)
+        _kdk_with_correct(b, h)
+    # the forces of the set-up, then one per step
+    assert mass_scaler(a.model, a.state) is sms and len(calls) == len(hs) + 1
+    moved = 0.0
+    for c, ca, cb in zip(a.model.components, a.state.comp, b.state.comp):
+        for key in c.dof_keys[:1] + ("node_u",) if "node_u" in ca else c.dof_keys[:1]:
+            scale = np.abs(cb[key]).max()
+            assert np.allclose(ca[key], cb[key], rtol=0, atol=1e-9 * scale), key
+            moved = max(moved, np.abs(ca[key] - cb[key]).max() / scale)
+    assert moved < 1e-9
+
+
 def test_a_scaled_run_resumes_from_a_checkpoint_bit_for_bit(tmp_path):
     """A restored scene steps on with the same bits as the one that wrote it: its scaling
     is built on the restored arrays (not on those of the scene the checkpoint loader built
