@@ -58,7 +58,7 @@ def _point_segment(px, py, ax, ay, bx, by, period):
 
 @njit(cache=True, inline="always")
 def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
-                      skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny,
+                      skin, pt_depth, q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny,
                       ns, fill, start, cand_pt, cand_seg):
     """Candidates of point ``i``: counted (``fill`` False) or written from ``start`` and sorted
     by (segment body, segment) (``fill`` True).  Returns their number.
@@ -78,6 +78,9 @@ def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_r
     cy = int((x[i, 1] - ylo) / cell)
     cx = min(max(cx, 0), nx - 1)
     cy = min(max(cy, 0), ny - 1)
+    # the reach, widened by a part in 1e9 for the midpoint test's round-off: that test only
+    # skips pieces the exact one below rejects
+    reach = (skin + max(pt_depth[i], 0.0)) * (1.0 + 1e-9)
     k = start
     for oy in range(-1, 2):
         yy = cy + oy
@@ -94,8 +97,12 @@ def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_r
                 continue
             c = yy * nx + xx
             for q in range(count[c], count[c + 1]):
-                p = order[q]
-                s = piece_seg[p]
+                mx = min_image(q_mid[q, 0] - px, period)
+                my = q_mid[q, 1] - x[i, 1]
+                r = reach + q_mid[q, 2] * (1.0 + 1e-9)
+                if mx * mx + my * my > r * r:
+                    continue
+                s = q_seg[q]
                 a = seg[s, 0]
                 if not pt_active[a]:
                     continue
@@ -112,7 +119,7 @@ def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_r
                 m = piece_n[s]
                 if m > 1:
                     xc = min(max(xi, 0.0), 1.0)
-                    if min(int(xc * m), m - 1) != piece_j[p]:
+                    if min(int(xc * m), m - 1) != q_j[q]:
                         continue
                 if fill:
                     cand_pt[k] = i
@@ -152,6 +159,7 @@ def _cell_grid(x, seg, period, piece_len, cell, max_cells):
     piece_seg = np.empty(total, np.int64)
     piece_j = np.empty(total, np.int64)
     mid = np.empty((total, 2))
+    piece_length = np.empty(ns)
     p = 0
     for s in range(ns):
         a = seg[s, 0]
@@ -159,6 +167,7 @@ def _cell_grid(x, seg, period, piece_len, cell, max_cells):
         dx = min_image(x[b, 0] - x[a, 0], period)
         dy = x[b, 1] - x[a, 1]
         m = piece_n[s]
+        piece_length[s] = np.sqrt(dx * dx + dy * dy) / m
         for j in range(m):
             t = (j + 0.5) / m
             piece_seg[p] = s
@@ -207,7 +216,21 @@ def _cell_grid(x, seg, period, piece_len, cell, max_cells):
         c = piece_cell[q]
         order[fill[c]] = q
         fill[c] += 1
-    return piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny
+    # in cell order, for the scan to read in sequence: each piece's segment, index, midpoint
+    # and half-length (a point within r of a segment's closest point in a piece is within
+    # r + that half-length of the piece's midpoint)
+    q_seg = np.empty(total, np.int64)
+    q_j = np.empty(total, np.int64)
+    q_mid = np.empty((total, 3))
+    for q in range(total):
+        p = order[q]
+        s = piece_seg[p]
+        q_seg[q] = s
+        q_j[q] = piece_j[p]
+        q_mid[q, 0] = mid[p, 0]
+        q_mid[q, 1] = mid[p, 1]
+        q_mid[q, 2] = 0.5 * piece_length[s]
+    return q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny
 
 
 @njit(cache=True)
@@ -215,11 +238,11 @@ def _scan(lo, hi, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pa
           grid, per_pt, fill, cand_pt, cand_seg):
     """Points ``lo`` to ``hi``: their candidate counts into ``per_pt[i + 1]`` (``fill``
     False), or their candidates written from the offsets ``per_pt[i]`` (``fill`` True)."""
-    piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell, nx, ny = grid
+    q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny = grid
     ns = seg.shape[0]
     for i in range(lo, hi):
         k = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
-                              skin, pt_depth, piece_seg, piece_j, piece_n, order, count, xlo, wx, ylo, cell,
+                              skin, pt_depth, q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell,
                               nx, ny, ns, fill, per_pt[i] if fill else 0, cand_pt, cand_seg)
         if not fill:
             per_pt[i + 1] = k
