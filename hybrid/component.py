@@ -157,6 +157,13 @@ class Component(ABC):
         `hybrid.kernels.tangent`); 0 for materials whose stiffness does not change."""
         return 0.0
 
+    def compute_forces_and_bulk_change(self, st, t):
+        """`compute_forces`, then `bulk_omega2_change` at the same deformation (returned):
+        for the force evaluation that a time-step estimate follows (`hybrid.integrate`).  A
+        kind may compute both in one pass."""
+        self.compute_forces(st, t)
+        return self.bulk_omega2_change(st)
+
     # --- the assembled linearised operator (hybrid/spectrum.py) -----------------------
     #: state keys of its DOF velocity and DOF force arrays (the same shape): the operator
     #: moves its boundary points through `boundary_kinematics` with trial velocities in

@@ -51,17 +51,18 @@ def _timed(prof, key, fn, *args):
 LIMIT_TERMS = ("none", "bulk", "bonds", "contact", "damping")
 
 
-def _estimate(model, state):
+def _estimate(model, state, change=None):
     """(critical step µs, limiter): the limiter is ``[term, component, body, point, law]``
-    (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`."""
+    (int64, -1 where it does not apply), ``term`` an index into `LIMIT_TERMS`.  ``change``:
+    the components' `bulk_omega2_change` at the state, if the force evaluation made it."""
     iface = model.interface
     rec = _reachable(model, iface.contact_records(state.iface)) if iface.active else {"count": 0}
     if model.bond_mass_scaling > 0.0 or model.dt_estimate == "lanczos":
-        return _estimate_assembled(model, state, rec)
+        return _estimate_assembled(model, state, rec, change)
     w2 = 0.0
     rate = 0.0
     best = (-1.0, -1, 0.0)  # (total, component, its contact part)
-    change = _bulk_changes(model, state)
+    change = _bulk_changes(model, state, change)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
         bulk, cont = model.omega2_bulk[ci] + change[ci], c.omega2_contact(cs, rec)
         if bulk + cont > best[0]:
@@ -84,17 +85,23 @@ def _estimate(model, state):
     return _critical(model, w2, rate, rec), lim
 
 
-def _bulk_changes(model, state):
+def _bulk_changes(model, state, given=None):
     """Each component's bound on the stiffening of its bulk at the state's strain
     (`bulk_omega2_change`: a tangent pass over every Gauss point), computed by an estimate
     that follows a neighbour-list rebuild.  With ``dt_contact_reach`` the estimates made
     between two rebuilds, for the contacts' reach only (`_moved_past_reach`), keep the
     value of the rebuild's estimate, as a step of the default mode keeps its whole estimate
     until the next rebuild (``state.timestep["bulk_change"]`` = [rebuild count, one value
-    per component], saved in checkpoints)."""
+    per component], saved in checkpoints).  ``given``: the values at the state's
+    deformation that the force evaluation before the estimate made in its own pass
+    (`_forces`), used instead of a pass of their own."""
     si = state.iface
     key = float(si["n_rebuilds"][0]) if "n_rebuilds" in si else -1.0
     old = state.timestep.get("bulk_change")
+    if given is not None:
+        change = np.asarray(given, np.float64)
+        state.timestep["bulk_change"] = np.r_[key, change]
+        return change
     if (model.dt_contact_reach is not None and key >= 0.0 and old is not None
             and len(old) == len(model.components) + 1 and old[0] == key):
         return old[1:]
@@ -172,7 +179,7 @@ def mass_scaler(model, state):
     return sms
 
 
-def _estimate_assembled(model, state, rec):
+def _estimate_assembled(model, state, rec, change=None):
     """``dt_estimate = "lanczos"`` or ``bond_mass_scaling`` (docs/physics.md section 2).
 
     The Mohr-Coulomb springs of the candidate contacts not held by an intact bond are
@@ -187,7 +194,7 @@ def _estimate_assembled(model, state, rec):
     mc = _select(rec, ~rec["skip"]) if rec["count"] else rec
     best = (-1.0, -1, 0.0, 0.0)  # (total, component, its Mohr-Coulomb part, its stiffening)
     rate = 0.0
-    change = _bulk_changes(model, state)
+    change = _bulk_changes(model, state, change)
     for ci, (c, cs) in enumerate(zip(model.components, state.comp)):
         b = c.omega2_contact(cs, mc)
         g = change[ci]  # the tangent at large strain, added (Weyl)
@@ -363,11 +370,12 @@ def _drift_cap(model, state, c):
     return c / v if v > 0 else np.inf
 
 
-def _choose_dt(model, state):
+def _choose_dt(model, state, change=None):
+    """A new estimate and step; ``change`` as in `_estimate`."""
     f = model.dt_contact_reach
     if f is not None and model.interface.active:
         _refresh_candidates(model, state, f)
-    state.dt_critical, lim = _estimate(model, state)
+    state.dt_critical, lim = _estimate(model, state, change)
     if f is not None and model.interface.active:
         state.timestep["x_est"] = state.iface["x"].copy()
     _note_limit(model, state, state.dt_critical, lim)
@@ -406,28 +414,38 @@ def _kick_correction(sms, state):
 
 
 def _forces(model, state, dt, prof=None):
+    """Forces at the state's positions: (whether the candidate lists were rebuilt, the
+    components' `bulk_omega2_change` if so, else None).
+
+    The boundary points are gathered, and the lists rebuilt, before the components' own
+    forces (which they do not read): after a rebuild an estimate follows, and the meshfree
+    forces then make its tangent pass in their own pass over the Gauss points."""
     t = state.t
     state.scratch.pop("kick_correction", None)
-    for c, cs in zip(model.components, state.comp):
-        _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
     iface = model.interface
+    rebuilt = False
     if iface.active:
         _timed(prof, "interface: gather", iface.gather_kinematics, state.iface, state.comp)
-        rebuilt = False
         if _timed(prof, "interface: rebuild check", iface.needs_rebuild, state.iface):
             _timed(prof, "interface: rebuild", iface.rebuild, state.iface)
             rebuilt = True
+    change = None
+    if rebuilt:
+        change = [_timed(prof, f"{c.kind}: internal forces", c.compute_forces_and_bulk_change, cs, t)
+                  for c, cs in zip(model.components, state.comp)]
+    else:
+        for c, cs in zip(model.components, state.comp):
+            _timed(prof, f"{c.kind}: internal forces", c.compute_forces, cs, t)
+    if iface.active:
         _timed(prof, "interface: laws", iface.contact_forces, state.iface, dt)
         _timed(prof, "interface: scatter", iface.scatter_forces, state.iface, state.comp)
-        return rebuilt
-    return False
+    return rebuilt, change
 
 
 def initialise(model, state):
     """Forces at t = 0 and the first step size."""
     state.ledger = {"external_work": 0.0, "dissipated": 0.0, "removed": 0.0}
-    _forces(model, state, 0.0)
-    _choose_dt(model, state)
+    _choose_dt(model, state, _forces(model, state, 0.0)[1])
     state.ledger["energy0"] = energies(model, state)["total"]
 
 
@@ -449,7 +467,7 @@ def step(model, state, dt=None, profile=None):
     for c, cs in zip(comps, state.comp):
         _timed(prof, f"{c.kind}: drift", c.drift, cs, h, state.t)
     state.t += h
-    rebuilt = _forces(model, state, h, prof)
+    rebuilt, change = _forces(model, state, h, prof)
     if sms is not None:
         corr = _timed(prof, "mass scaling", _kick_correction, sms, state)
     for c, cs in zip(comps, state.comp):
@@ -460,9 +478,9 @@ def step(model, state, dt=None, profile=None):
     if prof is not None:
         prof.n += 1
     if model.dt_mode == "auto" and (rebuilt or _moved_past_reach(model, state)):
-        _timed(prof, "time step estimate", _choose_dt, model, state)
+        _timed(prof, "time step estimate", _choose_dt, model, state, change)
     elif rebuilt:
-        state.dt_critical, lim = _estimate(model, state)
+        state.dt_critical, lim = _estimate(model, state, change)
         _note_limit(model, state, state.dt_critical, lim)
         state.dt_min = min(state.dt_min, state.dt_critical)
 

@@ -204,21 +204,30 @@ def _grains(reach):
 
 @pytest.mark.parametrize("reach", [None, 0.25])
 def test_the_bulk_stiffening_is_computed_at_the_estimates_that_follow_a_rebuild(monkeypatch, tmp_path, reach):
-    """The tangent pass (`bulk_omega2_change`) runs at every estimate of the default mode
-    (each follows a rebuild); with the reach, the estimates between two rebuilds keep the
-    value of the rebuild's, and a checkpoint carries it (the resumed scene keeps its bits)."""
+    """The tangent pass (`bulk_omega2_change`, or its share of the force pass that a
+    rebuild's estimate follows, `compute_forces_and_bulk_change`) runs once for every
+    estimate of the default mode (each follows a rebuild); with the reach, the estimates
+    between two rebuilds keep the value of the rebuild's, and a checkpoint carries it (the
+    resumed scene keeps its bits)."""
     from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
     from hybrid.meshfree.component import MeshfreeComponent
 
     calls, box = [], {}
     real = MeshfreeComponent.bulk_omega2_change
+    real_fused = MeshfreeComponent.compute_forces_and_bulk_change
 
     def counted(self, st):
         if "scene" in box:
             calls.append(int(box["scene"].state.iface["n_rebuilds"][0]))
         return real(self, st)
 
+    def counted_fused(self, st, t):
+        if "scene" in box:
+            calls.append(int(box["scene"].state.iface["n_rebuilds"][0]))
+        return real_fused(self, st, t)
+
     monkeypatch.setattr(MeshfreeComponent, "bulk_omega2_change", counted)
+    monkeypatch.setattr(MeshfreeComponent, "compute_forces_and_bulk_change", counted_fused)
     sc = box["scene"] = hybrid.build_scene(_grains(reach))
     n0 = int(sc.state.timestep["counts"].sum())
     sc.step(300)
@@ -234,5 +243,27 @@ def test_the_bulk_stiffening_is_computed_at_the_estimates_that_follow_a_rebuild(
     b.step(200)
     assert sc.state.t == b.state.t and sc.state.dt == b.state.dt
     sa, sb = sc.state.arrays(), b.state.arrays()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k
+
+
+@pytest.mark.parametrize("reach", [None, 0.25])
+def test_the_force_pass_makes_the_rebuilds_tangent_pass_with_the_same_bits(monkeypatch, reach):
+    """After a rebuild the meshfree forces make the estimate's tangent pass over the same
+    Gauss points (`compute_forces_and_bulk_change`); against the forces and a pass of its
+    own (the base class's two calls), the run keeps every bit, and the fused pass ran."""
+    from hybrid.component import Component
+    from hybrid.meshfree.component import MeshfreeComponent
+
+    fused = hybrid.build_scene(_grains(reach))
+    fused.step(300)
+    n_fused = int(fused.state.iface["n_rebuilds"][0])
+    monkeypatch.setattr(MeshfreeComponent, "compute_forces_and_bulk_change",
+                        Component.compute_forces_and_bulk_change)
+    two = hybrid.build_scene(_grains(reach))
+    two.step(300)
+    assert n_fused > 3 and fused.state.timestep["bulk_change"][1:].max() > 0.0
+    assert fused.state.t == two.state.t and fused.state.dt == two.state.dt
+    sa, sb = fused.state.arrays(), two.state.arrays()
     for k in sa:
         assert np.array_equal(sa[k], sb[k]), k

@@ -20,6 +20,8 @@ from hybrid.kernels.tangent import neo_hookean_tangent_change
 __all__ = [
     "mls_internal_forces",
     "mls_internal_forces_parallel",
+    "mls_internal_forces_tangent",
+    "mls_internal_forces_tangent_parallel",
     "mls_elastic_energy",
     "mls_tangent_change",
     "mls_gradient_gram",
@@ -71,11 +73,17 @@ def _stress(model, lam, mu, f00, f01, f10, f11):
 
 
 @njit(cache=True, inline="always")
-def _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f):
+def _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f,
+                             tangent):
+    """Body b's forces into f; returns (Gauss points with J <= 0, the largest
+    `neo_hookean_tangent_change` over its Gauss points if ``tangent`` and the body is
+    neo-Hookean, else 0: the F of `mls_tangent_change`, with the same bits)."""
     model = body_model[b]
     lam = body_lam[b]
     mu = body_mu[b]
     bad = 0
+    d = 0.0
+    tangent = tangent and model == 0
     for g in range(body_gp[b], body_gp[b + 1]):
         a0 = gp_ptr[g]
         a1 = gp_ptr[g + 1]
@@ -96,6 +104,10 @@ def _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mod
         p00, p01, p10, p11, W, J = _stress(model, lam, mu, f00, f01, f10, f11)
         if not J > 0.0:
             bad += 1
+        if tangent:
+            r = neo_hookean_tangent_change(lam, mu, f00, f01, f10, f11)
+            if r < np.inf:
+                d = max(d, r)
         w = gp_w[g]
         p00 *= w
         p01 *= w
@@ -107,7 +119,7 @@ def _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mod
             dy = np.float64(gp_dphi[k, 1])
             f[j, 0] -= p00 * dx + p01 * dy
             f[j, 1] -= p10 * dx + p11 * dy
-    return bad
+    return bad, d
 
 
 @njit(cache=True)
@@ -136,7 +148,8 @@ def mls_internal_forces(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body
     """
     n = 0
     for b in range(body_gp.shape[0] - 1):
-        n += _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
+        n += _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f,
+                                      False)[0]
     bad[0] = n
 
 
@@ -146,7 +159,36 @@ def mls_internal_forces_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_mo
     nb = body_gp.shape[0] - 1
     cnt = np.zeros(nb, dtype=np.int64)
     for b in prange(nb):
-        cnt[b] = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f)
+        cnt[b] = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f,
+                                          False)[0]
+    bad[0] = cnt.sum()
+
+
+@njit(cache=True)
+def mls_internal_forces_tangent(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f, bad,
+                                skip, out):
+    """`mls_internal_forces` and, in the same pass over the Gauss points, `mls_tangent_change`
+    into out (n_bodies,) (0 for linear-elastic bodies and those with ``skip``)."""
+    n = 0
+    for b in range(body_gp.shape[0] - 1):
+        nb_, d = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu,
+                                          u, f, not skip[b])
+        n += nb_
+        out[b] = d
+    bad[0] = n
+
+
+@njit(cache=True, parallel=True)
+def mls_internal_forces_tangent_parallel(body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f,
+                                         bad, skip, out):
+    """`mls_internal_forces_tangent`, bodies in parallel (deterministic, as the others)."""
+    nb = body_gp.shape[0] - 1
+    cnt = np.zeros(nb, dtype=np.int64)
+    for b in prange(nb):
+        c, d = _internal_forces_of_body(b, body_gp, gp_ptr, gp_nbr, gp_dphi, gp_w, body_model, body_lam, body_mu, u, f,
+                                        not skip[b])
+        cnt[b] = c
+        out[b] = d
     bad[0] = cnt.sum()
 
 

@@ -15,6 +15,8 @@ from hybrid.kernels.mls_force import (
     mls_imposed_reactions,
     mls_internal_forces,
     mls_internal_forces_parallel,
+    mls_internal_forces_tangent,
+    mls_internal_forces_tangent_parallel,
     mls_tangent_change,
     mls_kick,
     mls_kick_parallel,
@@ -271,11 +273,29 @@ class MeshfreeComponent(Component):
 
     def compute_forces(self, st, t):
         """Zero node_f; add internal forces, gravity, damping and pressure loads (time t, µs)."""
+        self._compute_forces(st, t, None)
+
+    def compute_forces_and_bulk_change(self, st, t):
+        """`compute_forces` and `bulk_omega2_change` in one pass over the Gauss points (the
+        same bits as the two calls: the tangent pass reads the F the forces use)."""
+        if not np.any(self.body_model == 0):
+            self._compute_forces(st, t, None)
+            return 0.0
+        out = np.empty(len(self.body_index))
+        self._compute_forces(st, t, out)
+        return self._bulk_change(out)
+
+    def _compute_forces(self, st, t, tangent):
         f = st["node_f"]
         f[:] = 0.0
         st["time"][0] = t
-        kern = mls_internal_forces_parallel if self.parallel else mls_internal_forces
-        kern(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam, self.body_mu, st["node_u"], f, st["_bad"])
+        args = (self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.gp_w, self.body_model, self.body_lam,
+                self.body_mu, st["node_u"], f, st["_bad"])
+        if tangent is None:
+            (mls_internal_forces_parallel if self.parallel else mls_internal_forces)(*args)
+        else:
+            kern = mls_internal_forces_tangent_parallel if self.parallel else mls_internal_forces_tangent
+            kern(*args, st["body_ejected"], tangent)
         # st["_bad"][0] > 0: inverted material (NaN stress); the runner's guard reads it
         if self.gravity.any() or self.body_damp.any():
             mls_gravity_damping_forces(self.node_mass, st["node_v"], self.gravity[0], self.gravity[1], self.node_damping, f)
@@ -412,6 +432,10 @@ class MeshfreeComponent(Component):
         out = np.empty(len(self.body_index))
         mls_tangent_change(self.body_gp, self.gp_ptr, self.gp_nbr, self.gp_dphi, self.body_model,
                            self.body_lam, self.body_mu, st["body_ejected"], st["node_u"], out)
+        return self._bulk_change(out)
+
+    def _bulk_change(self, out):
+        """The bound of `bulk_omega2_change` from the per-body tangent changes ``out``."""
         d = float(out.max()) if len(out) else 0.0
         return d * self.gram_eigenvalue() if d > 0.0 else 0.0
 
