@@ -7,6 +7,10 @@ of one of its pieces, so within ``c`` of that piece's midpoint, and scanning the
 around the point finds it.  The pair is kept from the piece that holds the point's
 projection, so each segment is found once.  A few long segments (the coarse edge of a graded
 mesh) then no longer set the cell size for every point.  x may be periodic (period > 0).
+
+Two passes over the points: the first counts each point's candidates and keeps the first
+`KEEP` of them, sorted; the second writes them at their offsets, from what the first kept,
+and scans again only the points that had more.
 """
 
 import numpy as np
@@ -59,9 +63,10 @@ def _point_segment(px, py, ax, ay, bx, by, period):
 @njit(cache=True, inline="always")
 def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
                       skin, pt_depth, q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny,
-                      ns, fill, start, cand_pt, cand_seg):
+                      ns, fill, start, cand_pt, cand_seg, cap):
     """Candidates of point ``i``: counted (``fill`` False) or written from ``start`` and sorted
-    by (segment body, segment) (``fill`` True).  Returns their number.
+    by (segment body, segment) (``fill`` True; at most ``cap`` of them written, all sorted if
+    there are no more; ``cand_pt`` of length 0 is not written).  Returns their number.
 
     A segment cut into n pieces is kept from the one piece that holds the point's projection
     on it (clamped), so that it is found once, whichever cells its other pieces lie in."""
@@ -121,13 +126,14 @@ def _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_r
                     xc = min(max(xi, 0.0), 1.0)
                     if min(int(xc * m), m - 1) != q_j[q]:
                         continue
-                if fill:
-                    cand_pt[k] = i
+                if fill and k - start < cap:
+                    if cand_pt.shape[0]:
+                        cand_pt[k] = i
                     cand_seg[k] = s
                 k += 1
     if fill:
         # insertion sort of this point's candidates by (segment body, segment)
-        for u in range(start + 1, k):
+        for u in range(start + 1, min(k, start + cap)):
             sv = cand_seg[u]
             key = pt_body[seg[sv, 0]] * ns + sv
             w = u - 1
@@ -233,24 +239,43 @@ def _cell_grid(x, seg, period, piece_len, cell, max_cells):
     return q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny
 
 
+#: candidates per point kept by the counting pass (a point with more is scanned again)
+KEEP = 8
+
+
 @njit(cache=True)
 def _scan(lo, hi, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
-          grid, per_pt, fill, cand_pt, cand_seg):
-    """Points ``lo`` to ``hi``: their candidate counts into ``per_pt[i + 1]`` (``fill``
-    False), or their candidates written from the offsets ``per_pt[i]`` (``fill`` True)."""
+          grid, per_pt, fill, cand_pt, cand_seg, kept):
+    """Points ``lo`` to ``hi``.  Counting (``fill`` False): each point's count into
+    ``per_pt[i + 1]`` and its first ``kept.shape[1]`` candidates, sorted, into ``kept[i]``.
+    Filling (``fill`` True): the candidates written from the offsets ``per_pt[i]``, copied
+    from ``kept`` for a point that has no more, else found again."""
     q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell, nx, ny = grid
     ns = seg.shape[0]
+    keep = kept.shape[1]
+    none = cand_pt[:0]
     for i in range(lo, hi):
-        k = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
-                              skin, pt_depth, q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell,
-                              nx, ny, ns, fill, per_pt[i] if fill else 0, cand_pt, cand_seg)
         if not fill:
-            per_pt[i + 1] = k
+            per_pt[i + 1] = _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
+                                              pair_law, period, skin, pt_depth, q_seg, q_j, piece_n, q_mid,
+                                              count, xlo, wx, ylo, cell, nx, ny, ns, True, 0, none, kept[i],
+                                              keep)
+            continue
+        a = per_pt[i]
+        m = per_pt[i + 1] - a
+        if m <= keep:
+            for u in range(m):
+                cand_pt[a + u] = i
+                cand_seg[a + u] = kept[i, u]
+        else:
+            _point_candidates(i, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period,
+                              skin, pt_depth, q_seg, q_j, piece_n, q_mid, count, xlo, wx, ylo, cell,
+                              nx, ny, ns, True, a, cand_pt, cand_seg, m)
 
 
 @njit(cache=True)
 def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, cell,
-                     max_cells, out_count, pt_depth, piece_len):
+                     max_cells, out_count, pt_depth, piece_len, keep=KEEP):
     """All (point, segment) pairs of different bodies within ``skin`` whose groups interact.
 
     A pair is kept when the point's body ranks below the segment's body (``body_rank``:
@@ -280,6 +305,8 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     piece_len : float, µm: segments longer than this are binned as pieces of at most this
         length (each found once), so that a few long segments do not set the cell size
         (0: every segment binned whole)
+    keep : int, candidates per point that the counting pass keeps for the filling pass (a
+        point with more is scanned again; the candidates do not depend on it)
 
     Returns
     -------
@@ -291,11 +318,12 @@ def build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
     cand_seg = np.zeros(0, np.int64)
     if n and seg.shape[0]:
         grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
+        kept = np.empty((n, max(keep, 0)), np.int64)
         _scan(0, n, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
-              grid, per_pt, False, cand_pt, cand_seg)
+              grid, per_pt, False, cand_pt, cand_seg, kept)
         cand_pt, cand_seg = _allocate(per_pt)
         _scan(0, n, x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, pt_depth,
-              grid, per_pt, True, cand_pt, cand_seg)
+              grid, per_pt, True, cand_pt, cand_seg, kept)
     out_count[0] = per_pt[n]
     return cand_pt, cand_seg
 
@@ -306,24 +334,25 @@ CHUNK = 1024
 
 @njit(cache=True, parallel=True)
 def build_candidates_parallel(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
-                              cell, max_cells, out_count, pt_depth, piece_len):
+                              cell, max_cells, out_count, pt_depth, piece_len, keep=KEEP):
     """:func:`build_candidates` (same arguments) with the points scanned in chunks on numba's
     threads (``[run] threads`` > 1): each point's candidates are its own, so they are the
     same, in the same order.  A scene of one chunk or less is scanned by the serial kernel."""
     n = x.shape[0]
     if n <= CHUNK or seg.shape[0] == 0:
         return build_candidates(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
-                                cell, max_cells, out_count, pt_depth, piece_len)
+                                cell, max_cells, out_count, pt_depth, piece_len, keep)
     grid = _cell_grid(x, seg, period, piece_len, cell, max_cells)
     per_pt = np.zeros(n + 1, np.int64)
+    kept = np.empty((n, max(keep, 0)), np.int64)
     m = (n + CHUNK - 1) // CHUNK
     for c in prange(m):
         _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
-              pair_law, period, skin, pt_depth, grid, per_pt, False, per_pt[:0], per_pt[:0])
+              pair_law, period, skin, pt_depth, grid, per_pt, False, per_pt[:0], per_pt[:0], kept)
     cand_pt, cand_seg = _allocate(per_pt)
     for c in prange(m):
         _scan(c * CHUNK, min(n, (c + 1) * CHUNK), x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank,
-              pair_law, period, skin, pt_depth, grid, per_pt, True, cand_pt, cand_seg)
+              pair_law, period, skin, pt_depth, grid, per_pt, True, cand_pt, cand_seg, kept)
     out_count[0] = per_pt[n]
     return cand_pt, cand_seg
 

@@ -9,7 +9,7 @@ import numba
 import numpy as np
 import pytest
 
-from hybrid.kernels.detection import CHUNK, build_candidates, build_candidates_parallel, min_image
+from hybrid.kernels.detection import CHUNK, KEEP, build_candidates, build_candidates_parallel, min_image
 
 
 def _polygon(cx, cy, r, n, rng):
@@ -80,6 +80,20 @@ def _brute(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law,
 @pytest.mark.parametrize("period", [0.0, 10.0])
 @pytest.mark.parametrize("piece", [0.0, 0.05, 0.15, 0.6])
 def test_the_candidates_are_those_of_a_brute_force_scan(period, piece, kernel):
+    _against_brute_force(period, piece, kernel, KEEP)
+
+
+@pytest.mark.parametrize("kernel", [build_candidates, build_candidates_parallel], ids=["serial", "threads"])
+@pytest.mark.parametrize("keep", [0, 1, 3])
+def test_points_with_more_candidates_than_the_counting_pass_keeps_are_scanned_again(kernel, keep):
+    """The counting pass keeps `KEEP` candidates per point for the filling pass; a point
+    with more is found again: at any width the same candidates (many points have more than
+    1 or 3 here, and many fewer)."""
+    counts = _against_brute_force(10.0, 0.15, kernel, keep)
+    assert (counts > max(keep, 1)).sum() > 20 and (counts[counts > 0] <= max(keep, 1)).sum() > 20
+
+
+def _against_brute_force(period, piece, kernel, keep):
     rng = np.random.default_rng(7)
     x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, depth = _scene(rng, period)
     skin = 0.25
@@ -91,7 +105,7 @@ def test_the_candidates_are_those_of_a_brute_force_scan(period, piece, kernel):
     cell = (skin + depth.max() + half) * 1.000001
     cnt = np.zeros(1, np.int64)
     cp, cs = kernel(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin,
-                    cell, 4 * (len(x) + len(seg)) + 64, cnt, depth, piece)
+                    cell, 4 * (len(x) + len(seg)) + 64, cnt, depth, piece, keep)
     want = _brute(x, seg, pt_body, pt_group, pt_active, pt_corner, body_rank, pair_law, period, skin, depth)
     assert cnt[0] == len(cp) == len(want)
     assert list(zip(cp.tolist(), cs.tolist())) == want
@@ -99,6 +113,7 @@ def test_the_candidates_are_those_of_a_brute_force_scan(period, piece, kernel):
     # the polygons below the strip reach its long edge: those pairs are among the candidates
     long_seg = np.flatnonzero(np.sqrt((d ** 2).sum(1)) > 3.0)
     assert len(long_seg) == 3 and np.isin(cs, long_seg).sum() > 10
+    return np.bincount(cp, minlength=len(x))
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
