@@ -16,7 +16,8 @@ import numpy as np
 from ..geometry import min_image
 from ..kernels.bonds import bond_forces, bond_forces_parallel
 from ..kernels.contact_forces import mohr_coulomb_forces
-from ..kernels.contact_geometry import CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry
+from ..kernels.contact_geometry import (CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry,
+                                        group_geometry_parallel)
 from ..kernels.detection import build_candidates, build_candidates_parallel, max_displacement
 from ..laws.czm import HIST_BROKEN, HIST_D, czm_law_params, czm_new_history
 from ..laws.mohr_coulomb import MC_HIST_E_T, MC_HIST_LEN, MC_HIST_PEN, mc_law_params, mc_new_history
@@ -52,6 +53,8 @@ class Interface:
         self._bond_kernel = bond_forces_parallel if int(threads) > 1 else bond_forces
         # and the detection's points (the same candidates)
         self._detect = build_candidates_parallel if int(threads) > 1 else build_candidates
+        # and the groups' contact geometry (the serial kernel's bits)
+        self._geometry = group_geometry_parallel if int(threads) > 1 else group_geometry
         self.group_names = list(group_names)
         self.components = components
         offs = [0]
@@ -140,7 +143,7 @@ class Interface:
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
         if g:
-            group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
+            self._geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
                            st["cand_seg"], self.period, PROJECTING, seg_, xi, gap, ln, nrm,
                            np.zeros(g, bool), np.zeros(g, bool))
         ok = seg_ >= 0
@@ -411,7 +414,7 @@ class Interface:
         if not self.active or len(st["grp_pt"]) == 0:
             st["energy"][0] = 0.0
             return
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
+        self._geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], st["grp_pt"],
                        st["cand_seg"], self.period, CONTACT, st["grp_seg"], st["grp_xi"], st["grp_gap"],
                        st["grp_len"], st["grp_n"], st["grp_vtx"], st["grp_grad"])
         e = np.zeros(3)
@@ -461,7 +464,7 @@ class Interface:
             return rec
         seg_ = np.full(g, -1, np.int64)
         xi = np.zeros(g); gap = np.zeros(g); ln = np.zeros(g); nrm = np.zeros((g, 2))
-        group_geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], gpt,
+        self._geometry(st["x"], self.seg, self.seg_of_a, self.seg_of_b, self.pt_weight, self.seg_half0, st["grp_start"], gpt,
                        st["cand_seg"], self.period, CLOSEST, seg_, xi, gap, ln, nrm, np.zeros(g, bool),
                        np.zeros(g, bool))
         x = st["x"]

@@ -9,12 +9,12 @@ the bonds' in ``hybrid/kernels/bonds.py``.
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .detection import min_image
 
 __all__ = ["CORNER_COS", "CLOSEST", "PROJECTING", "CONTACT", "candidate_groups", "segment_frame", "corner_blend",
-           "tributary", "group_geometry"]
+           "tributary", "group_geometry", "group_geometry_parallel"]
 
 #: the contact face ends where the other boundary turns by more than 30 degrees
 CORNER_COS = np.cos(np.radians(30.0))
@@ -338,134 +338,160 @@ def group_geometry(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, 
     ng = grp_pt.shape[0]
     scratch = np.empty(9)
     for g in range(ng):
-        i = grp_pt[g]
-        grp_vtx[g] = False
-        grp_grad[g] = False
-        best = -1
-        bd = np.inf
-        bxi = 0.0
-        cbest = -1
-        cbd = np.inf
-        cxi = 0.0
-        bscore = -2.0
-        tix = 0.0
-        tiy = 0.0
-        if mode == PROJECTING and seg_of_a[i] >= 0 and seg_of_b[i] >= 0:
-            # the point's own boundary direction: a bond is made with the segment that faces
-            # it (the most anti-parallel of those at the same distance), not with the side of
-            # a grain whose corner it shares
-            tix = min_image(x[seg[seg_of_a[i], 1], 0] - x[seg[seg_of_b[i], 0], 0], period)
-            tiy = x[seg[seg_of_a[i], 1], 1] - x[seg[seg_of_b[i], 0], 1]
-            tl = np.sqrt(tix * tix + tiy * tiy)
-            if tl > 0.0:
-                tix /= tl
-                tiy /= tl
-        for c in range(grp_start[g], grp_start[g + 1]):
-            s = cand_seg[c]
-            a = seg[s, 0]
-            b = seg[s, 1]
-            dx = min_image(x[b, 0] - x[a, 0], period)
-            dy = x[b, 1] - x[a, 1]
-            rx = min_image(x[i, 0] - x[a, 0], period)
-            ry = x[i, 1] - x[a, 1]
-            l2 = dx * dx + dy * dy
-            xi = (rx * dx + ry * dy) / l2
-            # squared distances: no square root per candidate
-            if mode != PROJECTING:
-                xc = min(max(xi, 0.0), 1.0)
-                ex = rx - xc * dx
-                ey = ry - xc * dy
-                d2c = ex * ex + ey * ey
-                if d2c < cbd:
-                    cbd = d2c
-                    cbest = s
-                    cxi = xi
-                if mode == CLOSEST:
-                    continue
-            if xi < 0.0 or xi > 1.0:
+        _one_group(g, x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg, period, mode,
+                   grp_seg, grp_xi, grp_gap, grp_len, grp_n, grp_vtx, grp_grad, scratch)
+
+
+#: groups per task of the threaded geometry
+CHUNK = 2048
+
+
+@njit(cache=True, parallel=True)
+def group_geometry_parallel(x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg,
+                            period, mode, grp_seg, grp_xi, grp_gap, grp_len, grp_n, grp_vtx, grp_grad):
+    """`group_geometry` (same arguments) with the groups in chunks on numba's threads (``[run]
+    threads`` > 1): each group's geometry is its own, so the bits are the serial kernel's."""
+    ng = grp_pt.shape[0]
+    m = (ng + CHUNK - 1) // CHUNK
+    for c in prange(m):
+        scratch = np.empty(9)
+        for g in range(c * CHUNK, min(ng, (c + 1) * CHUNK)):
+            _one_group(g, x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg, period,
+                       mode, grp_seg, grp_xi, grp_gap, grp_len, grp_n, grp_vtx, grp_grad, scratch)
+
+
+@njit(cache=True, inline="always")
+def _one_group(g, x, seg, seg_of_a, seg_of_b, pt_weight, seg_half0, grp_start, grp_pt, cand_seg, period, mode,
+               grp_seg, grp_xi, grp_gap, grp_len, grp_n, grp_vtx, grp_grad, scratch):
+    """`group_geometry` of group g."""
+    i = grp_pt[g]
+    grp_vtx[g] = False
+    grp_grad[g] = False
+    best = -1
+    bd = np.inf
+    bxi = 0.0
+    cbest = -1
+    cbd = np.inf
+    cxi = 0.0
+    bscore = -2.0
+    tix = 0.0
+    tiy = 0.0
+    if mode == PROJECTING and seg_of_a[i] >= 0 and seg_of_b[i] >= 0:
+        # the point's own boundary direction: a bond is made with the segment that faces
+        # it (the most anti-parallel of those at the same distance), not with the side of
+        # a grain whose corner it shares
+        tix = min_image(x[seg[seg_of_a[i], 1], 0] - x[seg[seg_of_b[i], 0], 0], period)
+        tiy = x[seg[seg_of_a[i], 1], 1] - x[seg[seg_of_b[i], 0], 1]
+        tl = np.sqrt(tix * tix + tiy * tiy)
+        if tl > 0.0:
+            tix /= tl
+            tiy /= tl
+    for c in range(grp_start[g], grp_start[g + 1]):
+        s = cand_seg[c]
+        a = seg[s, 0]
+        b = seg[s, 1]
+        dx = min_image(x[b, 0] - x[a, 0], period)
+        dy = x[b, 1] - x[a, 1]
+        rx = min_image(x[i, 0] - x[a, 0], period)
+        ry = x[i, 1] - x[a, 1]
+        l2 = dx * dx + dy * dy
+        xi = (rx * dx + ry * dy) / l2
+        # squared distances: no square root per candidate
+        if mode != PROJECTING:
+            xc = min(max(xi, 0.0), 1.0)
+            ex = rx - xc * dx
+            ey = ry - xc * dy
+            d2c = ex * ex + ey * ey
+            if d2c < cbd:
+                cbd = d2c
+                cbest = s
+                cxi = xi
+            if mode == CLOSEST:
                 continue
-            cr = rx * dy - ry * dx
-            d2 = cr * cr / l2
-            if mode == PROJECTING:
-                # ties (a point at a vertex shared by two segments, 1e-5 of a segment):
-                # the segment that faces the point
-                score = -(tix * dx + tiy * dy) / np.sqrt(l2)
-                tie = 1e-10 * l2
-                closer = d2 < bd - tie
-                if closer or (d2 <= bd + tie and score > bscore + 1e-6):
-                    bd = d2 if closer else min(bd, d2)
-                    best = s
-                    bxi = xi
-                    bscore = score
-            elif d2 < bd:
-                bd = d2
+        if xi < 0.0 or xi > 1.0:
+            continue
+        cr = rx * dy - ry * dx
+        d2 = cr * cr / l2
+        if mode == PROJECTING:
+            # ties (a point at a vertex shared by two segments, 1e-5 of a segment):
+            # the segment that faces the point
+            score = -(tix * dx + tiy * dy) / np.sqrt(l2)
+            tie = 1e-10 * l2
+            closer = d2 < bd - tie
+            if closer or (d2 <= bd + tie and score > bscore + 1e-6):
+                bd = d2 if closer else min(bd, d2)
                 best = s
                 bxi = xi
-        if mode == CLOSEST:
-            best = cbest
-            bxi = cxi
-        elif mode == CONTACT and cbest >= 0 and (cxi < 0.0 or cxi > 1.0):
-            # the closest boundary feature is a vertex V.  Near a reflex vertex a point of
-            # the outside always projects onto one of its two segments, and near a convex
-            # one a point of the inside does: so the point is inside exactly when V is reflex
-            # (the boundary turns right there, the Fourier debris are not convex), or, on a
-            # straight run where round-off makes V the closest, behind the face.  The
-            # contact is then with V itself (normal from the point to V, gap minus the
-            # distance), recorded on the segment that ends at V (a deterministic choice:
-            # both segments are at the same distance), with no face-end clipping of the
-            # tributary.  At a convex vertex the point is outside, whatever a longer band
-            # behind one side says.
-            vtx = seg[cbest, 1] if cxi > 1.0 else seg[cbest, 0]
-            s_in = seg_of_b[vtx]
-            s_out = seg_of_a[vtx]
-            best = -1
-            if s_in >= 0 and s_out >= 0 and cbd > 0.0:
-                a = seg[s_in, 0]
-                q = seg[s_out, 1]
-                ax = min_image(x[vtx, 0] - x[a, 0], period)
-                ay = x[vtx, 1] - x[a, 1]
-                bx = min_image(x[q, 0] - x[vtx, 0], period)
-                by = x[q, 1] - x[vtx, 1]
-                # pseudo-normal test: behind the sum of the two segments' outward normals (the
-                # normal cone of a convex vertex points out, of a reflex one in; on a straight
-                # run of segments it is the face's own normal)
-                la = np.sqrt(ax * ax + ay * ay)
-                lb = np.sqrt(bx * bx + by * by)
-                px = min_image(x[i, 0] - x[vtx, 0], period)
-                py = x[i, 1] - x[vtx, 1]
-                if px * (ay / la + by / lb) - py * (ax / la + bx / lb) < 0.0:
-                    dist = np.sqrt(cbd)
-                    nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
-                    ny = (x[vtx, 1] - x[i, 1]) / dist
-                    grp_seg[g] = s_in
-                    grp_vtx[g] = True
-                    grp_n[g, 0] = nx
-                    grp_n[g, 1] = ny
-                    grp_xi[g] = 1.0
-                    grp_gap[g] = -dist
-                    grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, vtx, -ny, nx,
-                                                        1.0, la, period, False, scratch)
-                    grp_grad[g] = _has_gradient(scratch)
-                    continue
-        grp_seg[g] = best
-        if best < 0:
-            grp_gap[g] = np.inf
-            continue
-        a, b, ln, tx, ty, _, gap = segment_frame(x, seg, i, best, period)
-        grp_n[g, 0] = ty
-        grp_n[g, 1] = -tx
-        grp_xi[g] = bxi
-        grp_gap[g] = gap
-        if mode == CONTACT and gap >= 0.0:
-            grp_len[g] = 0.0
-            continue
-        grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
-                                            True, scratch)
-        grp_grad[g] = _has_gradient(scratch)
-        if mode == CONTACT:
-            s2, beta, _, _, xi2, _, _, _, _, _ = corner_blend(x, seg, seg_of_a, seg_of_b, i, best, bxi, gap, period)
-            if s2 >= 0:
-                a2, b2, ln2, t2x, t2y, _, _ = segment_frame(x, seg, i, s2, period)
-                l2 = tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2, period, True, scratch)
-                grp_len[g] = (1.0 - beta) * grp_len[g] + beta * pt_weight[i] * l2
-                grp_grad[g] = True
+                bscore = score
+        elif d2 < bd:
+            bd = d2
+            best = s
+            bxi = xi
+    if mode == CLOSEST:
+        best = cbest
+        bxi = cxi
+    elif mode == CONTACT and cbest >= 0 and (cxi < 0.0 or cxi > 1.0):
+        # the closest boundary feature is a vertex V.  Near a reflex vertex a point of
+        # the outside always projects onto one of its two segments, and near a convex
+        # one a point of the inside does: so the point is inside exactly when V is reflex
+        # (the boundary turns right there, the Fourier debris are not convex), or, on a
+        # straight run where round-off makes V the closest, behind the face.  The
+        # contact is then with V itself (normal from the point to V, gap minus the
+        # distance), recorded on the segment that ends at V (a deterministic choice:
+        # both segments are at the same distance), with no face-end clipping of the
+        # tributary.  At a convex vertex the point is outside, whatever a longer band
+        # behind one side says.
+        vtx = seg[cbest, 1] if cxi > 1.0 else seg[cbest, 0]
+        s_in = seg_of_b[vtx]
+        s_out = seg_of_a[vtx]
+        best = -1
+        if s_in >= 0 and s_out >= 0 and cbd > 0.0:
+            a = seg[s_in, 0]
+            q = seg[s_out, 1]
+            ax = min_image(x[vtx, 0] - x[a, 0], period)
+            ay = x[vtx, 1] - x[a, 1]
+            bx = min_image(x[q, 0] - x[vtx, 0], period)
+            by = x[q, 1] - x[vtx, 1]
+            # pseudo-normal test: behind the sum of the two segments' outward normals (the
+            # normal cone of a convex vertex points out, of a reflex one in; on a straight
+            # run of segments it is the face's own normal)
+            la = np.sqrt(ax * ax + ay * ay)
+            lb = np.sqrt(bx * bx + by * by)
+            px = min_image(x[i, 0] - x[vtx, 0], period)
+            py = x[i, 1] - x[vtx, 1]
+            if px * (ay / la + by / lb) - py * (ax / la + bx / lb) < 0.0:
+                dist = np.sqrt(cbd)
+                nx = min_image(x[vtx, 0] - x[i, 0], period) / dist
+                ny = (x[vtx, 1] - x[i, 1]) / dist
+                grp_seg[g] = s_in
+                grp_vtx[g] = True
+                grp_n[g, 0] = nx
+                grp_n[g, 1] = ny
+                grp_xi[g] = 1.0
+                grp_gap[g] = -dist
+                grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, vtx, -ny, nx,
+                                                    1.0, la, period, False, scratch)
+                grp_grad[g] = _has_gradient(scratch)
+                return
+    grp_seg[g] = best
+    if best < 0:
+        grp_gap[g] = np.inf
+        return
+    a, b, ln, tx, ty, _, gap = segment_frame(x, seg, i, best, period)
+    grp_n[g, 0] = ty
+    grp_n[g, 1] = -tx
+    grp_xi[g] = bxi
+    grp_gap[g] = gap
+    if mode == CONTACT and gap >= 0.0:
+        grp_len[g] = 0.0
+        return
+    grp_len[g] = pt_weight[i] * tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a, b, tx, ty, bxi, ln, period,
+                                        True, scratch)
+    grp_grad[g] = _has_gradient(scratch)
+    if mode == CONTACT:
+        s2, beta, _, _, xi2, _, _, _, _, _ = corner_blend(x, seg, seg_of_a, seg_of_b, i, best, bxi, gap, period)
+        if s2 >= 0:
+            a2, b2, ln2, t2x, t2y, _, _ = segment_frame(x, seg, i, s2, period)
+            l2 = tributary(x, seg, seg_of_a, seg_of_b, seg_half0, i, a2, b2, t2x, t2y, xi2, ln2, period, True, scratch)
+            grp_len[g] = (1.0 - beta) * grp_len[g] + beta * pt_weight[i] * l2
+            grp_grad[g] = True
