@@ -140,3 +140,20 @@ def result_frames(path):
             return len(f["time"])
     except (OSError, KeyError):
         return -1
+
+
+def restored(scene, path):
+    """The scene saved to a checkpoint at ``path`` and loaded back (a resumed run's start)."""
+    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
+
+    save_checkpoint(path, scene)
+    return load_checkpoint(path)
+
+
+def assert_same_state(a, b):
+    """Two scenes at the same step, time and step size with every state array bit for bit."""
+    assert a.state.step == b.state.step and a.state.t == b.state.t and a.state.dt == b.state.dt
+    sa, sb = a.state.arrays(), b.state.arrays()
+    assert sa.keys() == sb.keys()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k

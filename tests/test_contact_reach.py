@@ -10,7 +10,7 @@ import hybrid
 from hybrid.case import load_case
 from hybrid.errors import CaseError
 from hybrid.integrate import _estimate, energies
-from tests.helpers import mc, rigid_case
+from tests.helpers import assert_same_state, mc, restored, rigid_case
 
 
 def _pack(reach=None, duration=0.1):
@@ -149,19 +149,12 @@ def test_the_pack_runs_with_a_longer_step_and_keeps_its_energy(tmp_path):
 def test_a_checkpoint_keeps_the_positions_of_the_last_estimate(tmp_path):
     """Restored mid-way, the scene steps on bit for bit: the positions of the last estimate
     travel with the checkpoint."""
-    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
-
     a = hybrid.build_scene(_pack(0.25))
     a.step(250)
-    save_checkpoint(tmp_path / "c.checkpoint", a)
-    b = load_checkpoint(tmp_path / "c.checkpoint")
+    b = restored(a, tmp_path / "c.checkpoint")
     a.step(400)
     b.step(400)
-    assert a.state.step == b.state.step and a.state.t == b.state.t and a.state.dt == b.state.dt
-    sa, sb = a.state.arrays(), b.state.arrays()
-    assert sa.keys() == sb.keys()
-    for k in sa:
-        assert np.array_equal(sa[k], sb[k]), k
+    assert_same_state(a, b)
 
 
 def test_an_estimate_rebuilds_the_lists_once_points_have_moved_past_what_the_reach_allows():
@@ -209,7 +202,6 @@ def test_the_bulk_stiffening_is_computed_at_the_estimates_that_follow_a_rebuild(
     estimate of the default mode (each follows a rebuild); with the reach, the estimates
     between two rebuilds keep the value of the rebuild's, and a checkpoint carries it (the
     resumed scene keeps its bits)."""
-    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
     from hybrid.meshfree.component import MeshfreeComponent
 
     calls, box = [], {}
@@ -237,14 +229,10 @@ def test_the_bulk_stiffening_is_computed_at_the_estimates_that_follow_a_rebuild(
         assert len(calls) == estimates
     else:
         assert len(calls) == len(set(calls)) < 0.6 * estimates  # once per rebuild
-    save_checkpoint(tmp_path / "c.checkpoint", sc)
-    b = load_checkpoint(tmp_path / "c.checkpoint")
+    b = restored(sc, tmp_path / "c.checkpoint")
     sc.step(200)
     b.step(200)
-    assert sc.state.t == b.state.t and sc.state.dt == b.state.dt
-    sa, sb = sc.state.arrays(), b.state.arrays()
-    for k in sa:
-        assert np.array_equal(sa[k], sb[k]), k
+    assert_same_state(sc, b)
 
 
 @pytest.mark.parametrize("reach", [None, 0.25])
@@ -263,7 +251,4 @@ def test_the_force_pass_makes_the_rebuilds_tangent_pass_with_the_same_bits(monke
     two = hybrid.build_scene(_grains(reach))
     two.step(300)
     assert n_fused > 3 and fused.state.timestep["bulk_change"][1:].max() > 0.0
-    assert fused.state.t == two.state.t and fused.state.dt == two.state.dt
-    sa, sb = fused.state.arrays(), two.state.arrays()
-    for k in sa:
-        assert np.array_equal(sa[k], sb[k]), k
+    assert_same_state(fused, two)

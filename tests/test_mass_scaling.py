@@ -7,6 +7,7 @@ import pytest
 import hybrid
 from hybrid.errors import CaseError
 from hybrid.integrate import energies, initialise, mass_scaler
+from tests.helpers import assert_same_state, restored
 from tests.test_spectrum import bonded_grains, energy_growth, rigid_row
 
 
@@ -173,18 +174,12 @@ def test_a_scaled_run_resumes_from_a_checkpoint_bit_for_bit(tmp_path):
     """A restored scene steps on with the same bits as the one that wrote it: its scaling
     is built on the restored arrays (not on those of the scene the checkpoint loader built
     first), and the kick's solve is made from the forces, which the checkpoint holds."""
-    from hybrid.io.checkpoint import load_checkpoint, save_checkpoint
-
     a = hybrid.build_scene(scaled())
     rng = np.random.default_rng(6)
     for c, cs in zip(a.model.components, a.state.comp):
         cs[c.dof_keys[0]] += 1e-2 * rng.standard_normal(cs[c.dof_keys[0]].shape)
     a.step(30)
-    save_checkpoint(tmp_path / "c.checkpoint", a)
-    b = load_checkpoint(tmp_path / "c.checkpoint")
+    b = restored(a, tmp_path / "c.checkpoint")
     a.step(40)
     b.step(40)
-    assert a.state.t == b.state.t and a.state.dt == b.state.dt
-    sa, sb = a.state.arrays(), b.state.arrays()
-    for k in sa:
-        assert np.array_equal(sa[k], sb[k]), k
+    assert_same_state(a, b)
