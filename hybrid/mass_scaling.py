@@ -155,16 +155,6 @@ class BondMassScaling:
     def _solve(self, r):
         return lu_solve(*self._factors, np.ascontiguousarray(r, np.float64))
 
-    def correct(self, v_before):
-        """Turn the lumped kick that took the velocities from ``v_before`` (`velocities`)
-        to the current ones into the kick of ``M'`` (in place in the components' states)."""
-        if self.lu is None:
-            return
-        v = self.velocities()
-        v -= self.minv * (self.BT @ self._solve(self.B @ (v - v_before)))
-        for key, cs, lo, hi, idx in self._where:
-            cs[key].reshape(-1)[idx] = v[lo:hi]
-
     def kick_correction(self):
         """``c = M^-1 B^T S^-1 B M^-1 f`` on the DOFs the bonds move (`free` order), f the
         components' current forces: the kick ``v += s M'^-1 f`` is the lumped kick followed

@@ -17,12 +17,22 @@ def scaled(c=1.0):
     return case
 
 
+def _correct(sms, v_before):
+    """Turn the lumped kick that took the bonded DOFs' velocities from ``v_before``
+    (`BondMassScaling.velocities`) to the current ones into the kick of ``M'``: the Woodbury
+    correction of the velocity change itself, the form the step's shared solve replaces."""
+    v = sms.velocities()
+    v -= sms.minv * (sms.BT @ sms._solve(sms.B @ (v - v_before)))
+    for key, cs, lo, hi, idx in sms._where:
+        cs[key].reshape(-1)[idx] = v[lo:hi]
+
+
 def _kick_pair(sms, dv0):
     """(velocities before, after the correction) of a lumped kick dv0 on the DOFs the
     bonds move (`BondMassScaling.free` order)."""
     v1 = sms.velocities()
     v0 = v1 - dv0
-    sms.correct(v0)
+    _correct(sms, v0)
     return v0, sms.velocities()
 
 
@@ -122,7 +132,7 @@ def test_the_triangular_solves_match_superlu_on_random_sparse_systems():
 
 def _kdk_with_correct(sc, h):
     """One step as `hybrid.integrate.step` made it before the half kicks shared their
-    solve: each half kick corrected by its own velocity difference (`correct`)."""
+    solve: each half kick corrected by its own velocity difference (`_correct`)."""
     from hybrid.integrate import _forces
 
     m, st = sc.model, sc.state
@@ -130,7 +140,7 @@ def _kdk_with_correct(sc, h):
     v0 = sms.velocities()
     for c, cs in zip(m.components, st.comp):
         c.kick(cs, 0.5 * h, st.t + 0.5 * h)
-    sms.correct(v0)
+    _correct(sms, v0)
     for c, cs in zip(m.components, st.comp):
         c.drift(cs, h, st.t)
     st.t += h
@@ -138,7 +148,7 @@ def _kdk_with_correct(sc, h):
     v0 = sms.velocities()
     for c, cs in zip(m.components, st.comp):
         c.kick(cs, 0.5 * h, st.t)
-    sms.correct(v0)
+    _correct(sms, v0)
     st.step += 1
 
 
