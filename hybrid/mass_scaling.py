@@ -129,8 +129,8 @@ class BondMassScaling:
         S = sp.diags(1.0 / (self.alpha * self.k)) + (B @ sp.diags(self.minv) @ self.BT)
         # minimum degree on S + S^T: half the fill of the default column ordering on the
         # paper's scene (1.9e6 against 3.3e6 entries in L + U, 21 against 29 ms a solve)
-        self.lu = splu(S.tocsc(), permc_spec="MMD_AT_PLUS_A") if nb else None
-        self._factors = lu_factors(self.lu) if nb else None
+        # (its factors only are kept, as the arrays of `hybrid.kernels.sparse_solve`)
+        self._factors = lu_factors(splu(S.tocsc(), permc_spec="MMD_AT_PLUS_A")) if nb else None
         self.n_dof = n_dof
         self.n_bonds = nb
         self.bulk = bulk
@@ -159,7 +159,7 @@ class BondMassScaling:
         """``c = M^-1 B^T S^-1 B M^-1 f`` on the DOFs the bonds move (`free` order), f the
         components' current forces: the kick ``v += s M'^-1 f`` is the lumped kick followed
         by ``v -= s c`` (`apply`).  None without bonds."""
-        if self.lu is None:
+        if self._factors is None:
             return None
         a = np.empty(len(self.free))
         for (_, cs, lo, hi, idx), fkey in zip(self._where, self._force_keys):
@@ -177,7 +177,7 @@ class BondMassScaling:
 
     def added_kinetic(self):
         """``alpha sum_b k_b |B_b v|^2 / 2`` (µJ/m): the kinetic energy the added mass carries."""
-        if self.lu is None:
+        if self._factors is None:
             return 0.0
         bv = self.B @ self.velocities()
         return 0.5 * self.alpha * float(np.sum(self.k * bv * bv))
