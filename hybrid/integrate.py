@@ -251,10 +251,8 @@ def _moved_past_reach(model, state):
     x = state.iface["x"]
     if x0 is None or x0.shape != x.shape:
         return True
-    from .kernels.detection import max_displacement
-
-    v, a = _vmax(state), _amax(model, state)
-    return 2.0 * (max_displacement(x, x0, iface.period) + _next_drift(state.dt, state.dt, v, a)) > f * iface.skin
+    v, a = _vmax(model, state), _amax(model, state)
+    return 2.0 * (iface.moved(x, x0) + _next_drift(state.dt, state.dt, v, a)) > f * iface.skin
 
 
 def _next_drift(h, h_prev, v, a):
@@ -264,10 +262,10 @@ def _next_drift(h, h_prev, v, a):
     return h * (v + max(h, h_prev) * a)
 
 
-def _vmax(state):
-    """Largest speed of a boundary point (µm/µs)."""
-    v = state.iface["v"]
-    return float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) else 0.0
+def _vmax(model, state):
+    """Largest speed of a boundary point (µm/µs), or with ``[run] motion_frame = "centred"``
+    its largest distance from a common velocity (`Interface.speed_bound`)."""
+    return model.interface.speed_bound(state.iface["v"])
 
 
 def _amax(model, state):
@@ -361,7 +359,7 @@ def _drift_cap(model, state, c):
     """The largest step ``h`` whose drift bound ``h (v + max(h, h_prev) a)`` is at most ``c``
     (µm), v and a the largest speed and acceleration bound of a boundary point (`_vmax`,
     `_amax`), h_prev the current step."""
-    v, a = _vmax(state), _amax(model, state)
+    v, a = _vmax(model, state), _amax(model, state)
     if a > 0.0:
         h = 2.0 * c / (v + np.sqrt(v * v + 4.0 * a * c))  # _next_drift(h, h, v, a) = c
         if np.isfinite(state.dt) and state.dt > h:  # the kick of the step before counts too
@@ -396,10 +394,8 @@ def _refresh_candidates(model, state, f):
     ``(1 - f) skin`` at the estimate and by ``f skin`` more before the next one
     (`_moved_past_reach`), so it cannot touch while the estimate, which does not count it,
     holds."""
-    from .kernels.detection import max_displacement
-
     iface, si = model.interface, state.iface
-    if len(si.get("x_ref", ())) and 2.0 * max_displacement(si["x"], si["x_ref"], iface.period) > (1.0 - f) * iface.skin:
+    if len(si.get("x_ref", ())) and 2.0 * iface.moved(si["x"], si["x_ref"]) > (1.0 - f) * iface.skin:
         iface.rebuild(si)
 
 

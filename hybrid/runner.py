@@ -152,7 +152,8 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
         old = pos.get("run", {})
         if (old.get("dt") != run_table["dt"] or old.get("dt_safety") != run_table["dt_safety"]
                 or old.get("dt_estimate", "bounds") != run_table["dt_estimate"]
-                or old.get("dt_contact_reach", "candidates") != run_table["dt_contact_reach"]):
+                or old.get("dt_contact_reach", "candidates") != run_table["dt_contact_reach"]
+                or old.get("motion_frame", "lab") != run_table["motion_frame"]):
             from .integrate import _choose_dt
 
             _choose_dt(model, state)  # the resumed run's own step from here on
@@ -214,7 +215,8 @@ def run(case, out=None, *, overwrite=False, resume=False, progress=None, version
     def position(frames):
         return {"frames": int(frames), "next_checkpoint": next_ck, "checkpoint_interval": ck_every,
                 "wall_time_s": wall_before + time.perf_counter() - wall0,
-                "run": {k: run_table[k] for k in ("dt", "dt_safety", "dt_estimate", "dt_contact_reach")},
+                "run": {k: run_table[k] for k in ("dt", "dt_safety", "dt_estimate", "dt_contact_reach",
+                                                   "motion_frame")},
                 "scaling_warned": bool(scaling.warned) if scaling is not None else False,
                 "scaling_was_inside": bool(scaling.was_inside) if scaling is not None else False,
                 "energy_over": bool(over)}

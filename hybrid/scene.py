@@ -127,7 +127,7 @@ def build_scene(case, extra_components=()):
 
     comp_states = [c.init_state() for c in components]
     iface = Interface(components, comp_states, body_group, group_names, case.contacts,
-                      case.run["periodic_x"], threads=threads)
+                      case.run["periodic_x"], threads=threads, motion_frame=case.run["motion_frame"])
     load_slots = [None] * len(case.loads)
     for ci, comp in enumerate(components):
         for row, ld in enumerate(comp.loads):

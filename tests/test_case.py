@@ -102,7 +102,8 @@ def test_case_minimal_defaults(tmp_path):
                         "output_interval": 0.02, "seed": 0, "periodic_x": None,
                         "gravity": (0.0, 0.0), "checkpoint_interval": None,
                         "max_energy_error": 0.05, "threads": 1, "dt_estimate": "bounds",
-                        "bond_mass_scaling": 0.0, "dt_contact_reach": "candidates"}
+                        "bond_mass_scaling": 0.0, "dt_contact_reach": "candidates",
+                        "motion_frame": "lab"}
     assert case.materials == {"rock": {"model": "rigid", "E": None, "nu": None,
                                        "density": 3000.0, "damping": 0.0}}
     assert case.bodies == [{

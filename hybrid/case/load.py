@@ -44,6 +44,8 @@ TABLES = ("run", "materials", "bodies", "loads", "contacts", "generators", "wear
 MATERIAL_MODELS = ("neo-hookean", "linear-elastic", "rigid")
 #: ``[run] dt_estimate``: per-component bounds, or the assembled bulk + bond spectrum
 DT_ESTIMATES = ("bounds", "lanczos")
+#: ``[run] motion_frame`` (`hybrid.interface.Interface`)
+MOTION_FRAMES = ("lab", "centred")
 BODY_MODELS = ("rigid", "meshfree", "fem")
 ELEMENTS = ("P1", "P2", "Q1")
 SHAPES = ("polygon", "rectangle", "disc", "mesh")
@@ -98,7 +100,7 @@ class Case:
 def _run(w, t):
     check_keys(w, t, ("duration", "dt", "dt_safety", "output_interval", "seed", "periodic_x",
                       "gravity", "checkpoint_interval", "max_energy_error", "threads", "dt_estimate",
-                      "bond_mass_scaling", "dt_contact_reach"),
+                      "bond_mass_scaling", "dt_contact_reach", "motion_frame"),
                required=("duration",))
     duration = get_real(w, t, "duration", gt=0)
     dt = t.get("dt", "auto")
@@ -111,6 +113,7 @@ def _run(w, t):
         "dt_estimate": get_choice(w, t, "dt_estimate", DT_ESTIMATES, "bounds"),
         "bond_mass_scaling": get_real(w, t, "bond_mass_scaling", 0.0, ge=0.0),
         "dt_contact_reach": _contact_reach(w, t),
+        "motion_frame": get_choice(w, t, "motion_frame", MOTION_FRAMES, "lab"),
         "output_interval": get_real(w, t, "output_interval", duration / 100, gt=0),
         "seed": get_int(w, t, "seed", 0, lo=0, hi=SEED_MAX),
         "periodic_x": get_real(w, t, "periodic_x", None, gt=0),

@@ -9,16 +9,24 @@ rebuilt as soon as any boundary point has moved more than ``skin / 2 * rebuild_f
 since the last build; two points then approach each other by less than ``skin``, so no pair
 outside the list can come into contact before the next rebuild.  The step size is capped so
 that no point moves more than ``skin / 4`` in one step.
+
+With ``[run] motion_frame = "centred"`` the displacements and speeds of that rule are
+measured from one common translation of all points (the centre of their range, `moved`,
+`speed_bound`): two points approach each other by at most twice the largest distance from
+any common translation, so the rule holds as written, and a scene that slides as a whole
+(a workpiece over a still base) rebuilds half as often.
 """
 
 import numpy as np
 
+from ..case.load import MOTION_FRAMES
 from ..geometry import min_image
 from ..kernels.bonds import bond_forces, bond_forces_parallel
 from ..kernels.contact_forces import mohr_coulomb_forces
 from ..kernels.contact_geometry import (CLOSEST, CONTACT, CORNER_COS, PROJECTING, candidate_groups, group_geometry,
                                         group_geometry_parallel)
-from ..kernels.detection import build_candidates, build_candidates_parallel, max_displacement
+from ..kernels.detection import (build_candidates, build_candidates_parallel, max_centred_displacement,
+                                 max_centred_speed, max_displacement)
 from ..laws.czm import HIST_BROKEN, HIST_D, czm_law_params, czm_new_history
 from ..laws.mohr_coulomb import MC_HIST_E_T, MC_HIST_LEN, MC_HIST_PEN, mc_law_params, mc_new_history
 
@@ -41,14 +49,21 @@ class Interface:
     group_names : list of str
     contacts : list of normalised ``[[contacts]]`` dicts
     period : float or None
+    threads : int, ``[run] threads`` (above 1 the threaded kernels, with the serial bits)
+    motion_frame : "lab" or "centred", ``[run] motion_frame``: where the rebuild rule and
+        the step's motion cap measure displacements and speeds from (module docstring)
     """
 
     REBUILD_FRACTION = 0.9
     # the detection's binning length over the median boundary segment (benchmarks/bench_detection.py)
     PIECE_FACTOR = 2.0
 
-    def __init__(self, components, comp_states, body_group, group_names, contacts, period, threads=1):
+    def __init__(self, components, comp_states, body_group, group_names, contacts, period, threads=1,
+                 motion_frame="lab"):
         self.period = float(period) if period else 0.0
+        if motion_frame not in MOTION_FRAMES:
+            raise ValueError(f"motion_frame must be one of {MOTION_FRAMES}, not {motion_frame!r}")
+        self.motion_frame = motion_frame
         # [run] threads > 1: the bonds' laws in parallel (the serial kernel's bits)
         self._bond_kernel = bond_forces_parallel if int(threads) > 1 else bond_forces
         # and the detection's points (the same candidates)
@@ -324,11 +339,27 @@ class Interface:
             sl = slice(c.point_offset, c.point_offset + c.n_boundary)
             c.add_boundary_forces(cs, st["f"][sl])
 
+    def moved(self, x, x0):
+        """Half the most that two boundary points can have approached each other between
+        positions ``x0`` and ``x`` (µm): the largest displacement, or with ``motion_frame =
+        "centred"`` the largest distance of a displacement from the common translation."""
+        if self.motion_frame == "centred":
+            return max_centred_displacement(x, x0, self.period)
+        return max_displacement(x, x0, self.period)
+
+    def speed_bound(self, v):
+        """Half the most at which two boundary points of velocities ``v`` (n, 2) approach each
+        other (µm/µs): the largest speed, or the largest distance from the common velocity."""
+        if not len(v):
+            return 0.0
+        if self.motion_frame == "centred":
+            return float(max_centred_speed(v))
+        return float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v))))
+
     def needs_rebuild(self, st):
         if not self.active:
             return False
-        disp = max_displacement(st["x"], st["x_ref"], self.period)
-        return 2.0 * disp > self.REBUILD_FRACTION * self.skin
+        return 2.0 * self.moved(st["x"], st["x_ref"]) > self.REBUILD_FRACTION * self.skin
 
     def detection_reach(self, st):
         """(depth per point, minimum cell) of a candidate search at the state's positions: a

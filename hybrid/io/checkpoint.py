@@ -16,9 +16,10 @@ __all__ = ["save_checkpoint", "load_checkpoint", "write_checkpoint", "checkpoint
            "read_position", "RESUMABLE_RUN_KEYS"]
 
 #: ``[run]`` keys a resumed run may change: how long, how often it checkpoints, its guard,
-#: its step (a resume after an instability takes a smaller step) and its threads
+#: its step (a resume after an instability takes a smaller step), its threads and where the
+#: rebuild rule measures motion from
 RESUMABLE_RUN_KEYS = ("duration", "checkpoint_interval", "max_energy_error", "dt", "dt_safety",
-                      "threads", "dt_estimate", "dt_contact_reach")
+                      "threads", "dt_estimate", "dt_contact_reach", "motion_frame")
 
 
 def checkpoint_path(result_path):

@@ -16,7 +16,8 @@ and scans again only the points that had more.
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["build_candidates", "build_candidates_parallel", "max_displacement", "min_image"]
+__all__ = ["build_candidates", "build_candidates_parallel", "max_displacement",
+           "max_centred_displacement", "max_centred_speed", "min_image"]
 
 
 @njit(cache=True, inline="always")
@@ -33,6 +34,65 @@ def max_displacement(x, x_ref, period):
     for i in range(x.shape[0]):
         dx = min_image(x[i, 0] - x_ref[i, 0], period)
         dy = x[i, 1] - x_ref[i, 1]
+        d2 = dx * dx + dy * dy
+        if d2 > m:
+            m = d2
+    return np.sqrt(m)
+
+
+@njit(cache=True)
+def max_centred_displacement(x, x_ref, period):
+    """Largest distance (µm) of any point's displacement since ``x_ref`` (minimum image in x)
+    from one common translation c, the centre of the displacements' bounding box.
+
+    Two points approach each other by at most twice this, whatever c: ``|d_i - d_j| <=
+    |d_i - c| + |d_j - c|``.  When everything slides (a workpiece at v over a still base),
+    it is half the largest displacement."""
+    n = x.shape[0]
+    if n == 0:
+        return 0.0
+    lo0 = hi0 = min_image(x[0, 0] - x_ref[0, 0], period)
+    lo1 = hi1 = x[0, 1] - x_ref[0, 1]
+    for i in range(1, n):
+        dx = min_image(x[i, 0] - x_ref[i, 0], period)
+        dy = x[i, 1] - x_ref[i, 1]
+        lo0 = min(lo0, dx)
+        hi0 = max(hi0, dx)
+        lo1 = min(lo1, dy)
+        hi1 = max(hi1, dy)
+    c0 = 0.5 * (lo0 + hi0)
+    c1 = 0.5 * (lo1 + hi1)
+    m = 0.0
+    for i in range(n):
+        dx = min_image(x[i, 0] - x_ref[i, 0], period) - c0
+        dy = x[i, 1] - x_ref[i, 1] - c1
+        d2 = dx * dx + dy * dy
+        if d2 > m:
+            m = d2
+    return np.sqrt(m)
+
+
+@njit(cache=True)
+def max_centred_speed(v):
+    """Largest distance (µm/µs) of any point's velocity from one common velocity, the centre
+    of the velocities' bounding box: over a step of h, two points drifting at these
+    velocities approach each other by at most twice this times h."""
+    n = v.shape[0]
+    if n == 0:
+        return 0.0
+    lo0 = hi0 = v[0, 0]
+    lo1 = hi1 = v[0, 1]
+    for i in range(1, n):
+        lo0 = min(lo0, v[i, 0])
+        hi0 = max(hi0, v[i, 0])
+        lo1 = min(lo1, v[i, 1])
+        hi1 = max(hi1, v[i, 1])
+    c0 = 0.5 * (lo0 + hi0)
+    c1 = 0.5 * (lo1 + hi1)
+    m = 0.0
+    for i in range(n):
+        dx = v[i, 0] - c0
+        dy = v[i, 1] - c1
         d2 = dx * dx + dy * dy
         if d2 > m:
             m = d2
