@@ -162,13 +162,18 @@ def _bonded_part(model, state):
 
 def mass_scaler(model, state):
     """The `hybrid.mass_scaling.BondMassScaling` of the state's intact bonds (built on first
-    use and again after bonds broke, kept in ``state.scratch``), or None when it is off."""
+    use, kept in ``state.scratch``; bonds that break are dropped from its factor, and it is
+    built again once too many have), or None when it is off."""
     if not model.bond_mass_scaling > 0.0:
         return None
     from .mass_scaling import BondMassScaling
 
     sms = state.scratch.get("mass_scaling")
-    if sms is None or sms.n_intact != _intact_bonds(state) or not sms.acts_on(state):
+    if sms is not None and sms.acts_on(state) and sms.n_intact != _intact_bonds(state):
+        state.scratch.pop("kick_correction", None)  # made before the bonds broke
+        if not sms.drop_broken():
+            sms = None
+    if sms is None or not sms.acts_on(state):
         try:
             sms = state.scratch["mass_scaling"] = BondMassScaling(model, state)
         except ValueError as exc:

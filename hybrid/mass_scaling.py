@@ -14,9 +14,15 @@ component's `point_jacobian`, constant).  With ``M' = M + alpha K_bond``:
 * the kick solves ``M' dv = h f`` exactly by Woodbury: ``dv = dv0 - M^-1 B^T S^-1 B dv0``
   with ``dv0 = h M^-1 f`` the lumped kick every component already makes and
   ``S = diag(1 / (alpha k)) + B M^-1 B^T`` (2 n_bonds square, sparse: bonds that share
-  nodes), factorised once (SuperLU) and again when bonds break, and solved by
-  `hybrid.kernels.sparse_solve` (a few ms on the paper's bonds, against 18 ms for SuperLU's
-  own solve);
+  nodes), factorised once (SuperLU) and solved by `hybrid.kernels.sparse_solve` (a few ms
+  on the paper's bonds, against 18 ms for SuperLU's own solve);
+* a bond that breaks leaves S by a downdate of the same factor (`drop_broken`): the system
+  of the remaining bonds is S with the broken bonds' rows R and columns removed, whose
+  solution is ``y = S^-1 r - Z C^-1 (S^-1 r)_R`` with ``Z = S^-1 E_R`` (a solve per row,
+  made once) and ``C = Z_R`` (symmetric positive definite, m x m); so that ``y_R = 0``
+  and the other rows solve the smaller system exactly.  S is factorised anew once more
+  than `MAX_DROPPED_ROWS` rows are dropped.  Which bonds the factor holds is kept in the
+  state (``bms_factored``), so a resumed run drops the same rows from the same factor;
 * both half kicks of a force evaluation share one solve: the correction of ``dv0 = s M^-1
   f`` is ``s`` times that of ``M^-1 f`` (`kick_correction`, made from the forces, so that a
   resumed run makes it from the checkpoint's forces with the same bits);
@@ -28,9 +34,13 @@ bodies (whose J turns with them) are refused.
 
 import numpy as np
 
-from hybrid.kernels.sparse_solve import lu_factors, lu_solve
+from hybrid.kernels.sparse_solve import dense_cholesky, drop_rows, lu_factors, lu_solve
 
-__all__ = ["BondMassScaling"]
+__all__ = ["BondMassScaling", "MAX_DROPPED_ROWS"]
+
+#: rows of broken bonds dropped from a factor of S before S is factorised anew: each costs a
+#: solve when its bond breaks and ``2 n_rows`` flops per kick (docs/physics.md section 2)
+MAX_DROPPED_ROWS = 16
 
 
 class BondMassScaling:
@@ -84,6 +94,15 @@ class BondMassScaling:
         law = si["bond_law"]
         # a bond of zero tributary length has no spring: nothing to scale
         intact &= np.maximum(iface.law_kn[law], iface.law_kt[law]) * si["bond_len"] > 0.0
+        # the factor's bonds: those of the state's last factor while few of them have
+        # broken since (they are then dropped from it), else the intact ones
+        old = si.get("bms_factored")
+        if (old is not None and old.shape == intact.shape and not np.any(intact & ~old)
+                and 2 * np.count_nonzero(old & ~intact) <= MAX_DROPPED_ROWS):
+            intact = old.copy()
+        si["bms_factored"] = intact.copy()
+        #: the bond (of the interface's arrays) of each pair of rows of S
+        self.bond_index = np.flatnonzero(intact)
         a = si["bond_pt"][intact]
         seg = si["bond_seg"][intact]
         s0, s1 = iface.seg[seg, 0], iface.seg[seg, 1]
@@ -133,17 +152,55 @@ class BondMassScaling:
         self._factors = lu_factors(splu(S.tocsc(), permc_spec="MMD_AT_PLUS_A")) if nb else None
         self.n_dof = n_dof
         self.n_bonds = nb
+        self._si = si
+        self._rows = np.zeros(0, np.int64)  # the dropped rows, ascending
+        self._Z = {}  # row -> its column of S^-1
+        self._down = None  # (rows, Z (n, m), L) of `_drop_rows`, or None
+        self._k_live = self.k
         self.bulk = bulk
         #: (n_components,) bool: the components bulk and scaled bonds act on
         self.coupled = np.array([w > 0.0 for w in model.omega2_bulk], bool)
         for ci, comp in enumerate(model.components):
             lo, hi = comp.point_offset, comp.point_offset + comp.n_boundary
             self.coupled[ci] |= bool(np.any((pts >= lo) & (pts < hi)))
+        if nb and not self.drop_broken():
+            raise AssertionError("more dropped rows than the factor was chosen for")
+
+    def drop_broken(self):
+        """Drop the rows of the factor's bonds that have broken since it was made (`_solve`
+        then solves the system of the remaining ones); False, with nothing changed, when
+        that would make more than `MAX_DROPPED_ROWS` (S is then factorised anew)."""
+        from hybrid.laws.czm import HIST_BROKEN
+
+        hist = self._si["bond_hist"][:, HIST_BROKEN]
+        broken = hist[self.bond_index] != 0.0
+        rows = np.flatnonzero(np.repeat(broken, 2))
+        if len(rows) > MAX_DROPPED_ROWS:
+            return False
+        self.n_intact = int(np.count_nonzero(hist == 0.0))
+        if np.array_equal(rows, self._rows):
+            return True
+        n = 2 * self.n_bonds
+        for r in rows:
+            if r not in self._Z:
+                e = np.zeros(n)
+                e[r] = 1.0
+                self._Z[int(r)] = self._solve(e, dropped=False)
+        self._rows = rows
+        if len(rows):
+            Z = np.ascontiguousarray(np.stack([self._Z[int(r)] for r in rows], axis=1))
+            self._down = (rows, Z, dense_cholesky(np.ascontiguousarray(Z[rows, :])))
+        else:
+            self._down = None
+        self._k_live = self.k.copy()
+        self._k_live[rows] = 0.0
+        return True
 
     def acts_on(self, state):
         """Whether this scaling reads and writes the arrays of ``state`` (it keeps the
-        component dicts of the state it was built on)."""
-        return len(state.comp) == len(self._states) and all(a is b for a, b in zip(state.comp, self._states))
+        component and interface dicts of the state it was built on)."""
+        return (state.iface is self._si and len(state.comp) == len(self._states)
+                and all(a is b for a, b in zip(state.comp, self._states)))
 
     def velocities(self):
         """The velocities of the DOFs the bonds move (`free` order, a copy)."""
@@ -152,8 +209,13 @@ class BondMassScaling:
             v[lo:hi] = cs[key].reshape(-1)[idx]
         return v
 
-    def _solve(self, r):
-        return lu_solve(*self._factors, np.ascontiguousarray(r, np.float64))
+    def _solve(self, r, dropped=True):
+        """``S^-1 r`` of the remaining bonds (the dropped rows 0), or with ``dropped=False``
+        of the factor's own S."""
+        y = lu_solve(*self._factors, np.ascontiguousarray(r, np.float64))
+        if dropped and self._down is not None:
+            drop_rows(y, *self._down)
+        return y
 
     def kick_correction(self):
         """``c = M^-1 B^T S^-1 B M^-1 f`` on the DOFs the bonds move (`free` order), f the
@@ -180,7 +242,7 @@ class BondMassScaling:
         if self._factors is None:
             return 0.0
         bv = self.B @ self.velocities()
-        return 0.5 * self.alpha * float(np.sum(self.k * bv * bv))
+        return 0.5 * self.alpha * float(np.sum(self._k_live * bv * bv))
 
     def omega2_cap(self):
         """The bound of bulk + scaled bonds, 1/µs^2: ``max omega^2_bulk + 1 / alpha``."""

@@ -48,6 +48,58 @@ def test_mass_scaling_solves_the_scaled_mass_exactly():
     assert len(sms.free) < sms.n_dof  # interior DOFs are left out
 
 
+def _break(state, bonds):
+    """Mark ``bonds`` (indices of the interface's bond arrays) broken, as the law does."""
+    from hybrid.laws.czm import HIST_BROKEN
+
+    state.iface["bond_hist"][bonds, HIST_BROKEN] = 1.0
+
+
+def test_broken_bonds_leave_the_scaled_mass_by_a_downdate_of_the_same_factor():
+    """Bonds that break are dropped from the factor (no new factorisation): the kick is then
+    that of M + alpha K of the remaining bonds, and the same as a factor made anew gives;
+    past `MAX_DROPPED_ROWS` the factor is made anew on the intact bonds."""
+    from hybrid.mass_scaling import MAX_DROPPED_ROWS
+
+    sc = hybrid.build_scene(scaled())
+    st = sc.state
+    sms = mass_scaler(sc.model, st)
+    factors = sms._factors
+    gone = sms.bond_index[[1, 4, 5]]
+    _break(st, gone)
+    assert mass_scaler(sc.model, st) is sms and sms._factors is factors  # the same factor
+    assert sms.n_intact == len(st.iface["bond_hist"]) - 3 and list(sms._rows) == [2, 3, 8, 9, 10, 11]
+    dv0 = np.random.default_rng(1).standard_normal(len(sms.free))
+    v0, v1 = _kick_pair(sms, dv0)
+    k_live = np.where(np.isin(np.repeat(sms.bond_index, 2), gone), 0.0, sms.k)
+    K = sms.BT @ (k_live[:, None] * sms.B.toarray())
+    M = np.diag(1.0 / sms.minv)
+    want = np.linalg.solve(M + sms.alpha * K, M @ dv0)
+    assert np.allclose(v1 - v0, want, rtol=1e-8, atol=1e-12 * np.abs(want).max())
+    # a factor made anew on the intact bonds alone kicks the same
+    st.iface.pop("bms_factored")
+    st.scratch.clear()
+    fresh = mass_scaler(sc.model, st)
+    assert fresh is not sms and fresh.n_bonds == sms.n_bonds - 3 and fresh._down is None
+    assert np.array_equal(fresh.free, sms.free)
+    for key, cs, lo, hi, idx in sms._where:  # the velocities before the kick pair
+        cs[key].reshape(-1)[idx] = v0[lo:hi] + dv0[lo:hi]
+    _, v2 = _kick_pair(fresh, dv0)
+    assert np.allclose(v2, v1, rtol=1e-10, atol=1e-12 * np.abs(v1).max())
+    # the bonds' added kinetic energy counts the remaining bonds only
+    bv = sms.B @ sms.velocities()
+    assert sms.added_kinetic() == pytest.approx(0.5 * sms.alpha * np.sum(k_live * bv * bv), rel=1e-12)
+    assert fresh.added_kinetic() == pytest.approx(sms.added_kinetic(), rel=1e-10)
+    # past the limit: a new factor on the intact bonds
+    more = fresh.bond_index[:MAX_DROPPED_ROWS // 2 + 1]
+    assert len(more) < fresh.n_bonds
+    _break(st, more)
+    again = mass_scaler(sc.model, st)
+    assert again is not fresh and again._down is None and again.n_bonds == fresh.n_bonds - len(more)
+    assert np.array_equal(st.iface["bms_factored"], np.isin(np.arange(len(st.iface["bond_hist"])),
+                                                            again.bond_index))
+
+
 def test_mass_scaling_keeps_the_mass_of_a_translation():
     sc = hybrid.build_scene(scaled())
     sms = mass_scaler(sc.model, sc.state)
@@ -193,3 +245,22 @@ def test_a_scaled_run_resumes_from_a_checkpoint_bit_for_bit(tmp_path):
     a.step(40)
     b.step(40)
     assert_same_state(a, b)
+
+
+def test_a_scaled_run_with_broken_bonds_resumes_bit_for_bit(tmp_path):
+    """Bonds broken since the factor was made: the restored scene factorises the same bonds
+    (``bms_factored``) and drops the same rows, so it steps on with the same bits."""
+    a = hybrid.build_scene(scaled())
+    rng = np.random.default_rng(6)
+    for c, cs in zip(a.model.components, a.state.comp):
+        cs[c.dof_keys[0]] += 1e-2 * rng.standard_normal(cs[c.dof_keys[0]].shape)
+    a.step(10)
+    sms = mass_scaler(a.model, a.state)
+    _break(a.state, sms.bond_index[[0, 3]])
+    a.step(10)
+    assert mass_scaler(a.model, a.state) is sms and len(sms._rows) == 4
+    b = restored(a, tmp_path / "c.checkpoint")
+    a.step(30)
+    b.step(30)
+    assert_same_state(a, b)
+    assert len(mass_scaler(b.model, b.state)._rows) == 4
