@@ -14,7 +14,7 @@ With ``[run] motion_frame = "centred"`` the displacements and speeds of that rul
 measured from one common translation of all points (the centre of their range, `moved`,
 `speed_bound`): two points approach each other by at most twice the largest distance from
 any common translation, so the rule holds as written, and a scene that slides as a whole
-(a workpiece over a still base) rebuilds half as often.
+(a workpiece over a still base) rebuilds up to half as often.
 """
 
 import numpy as np
