@@ -155,7 +155,7 @@ class BondMassScaling:
         self._si = si
         self._rows = np.zeros(0, np.int64)  # the dropped rows, ascending
         self._Z = {}  # row -> its column of S^-1
-        self._down = None  # (rows, Z (n, m), L) of `_drop_rows`, or None
+        self._down = None  # (rows, Z (n, m), L) of `drop_rows`, or None
         self._k_live = self.k
         self.bulk = bulk
         #: (n_components,) bool: the components bulk and scaled bonds act on

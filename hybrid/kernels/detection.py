@@ -41,21 +41,17 @@ def max_displacement(x, x_ref, period):
 
 
 @njit(cache=True)
-def max_centred_displacement(x, x_ref, period):
-    """Largest distance (µm) of any point's displacement since ``x_ref`` (minimum image in x)
-    from one common translation c, the centre of the displacements' bounding box.
-
-    Two points approach each other by at most twice this, whatever c: ``|d_i - d_j| <=
-    |d_i - c| + |d_j - c|``.  When everything slides (a workpiece at v over a still base),
-    it is half the largest displacement."""
+def _centred_radius(x, x_ref, period, relative):
+    """Largest distance of ``x_i - x_ref_i`` (``relative``; minimum image in x) or of
+    ``x_i`` from the centre of their bounding box."""
     n = x.shape[0]
     if n == 0:
         return 0.0
-    lo0 = hi0 = min_image(x[0, 0] - x_ref[0, 0], period)
-    lo1 = hi1 = x[0, 1] - x_ref[0, 1]
+    lo0 = hi0 = min_image(x[0, 0] - x_ref[0, 0], period) if relative else x[0, 0]
+    lo1 = hi1 = x[0, 1] - x_ref[0, 1] if relative else x[0, 1]
     for i in range(1, n):
-        dx = min_image(x[i, 0] - x_ref[i, 0], period)
-        dy = x[i, 1] - x_ref[i, 1]
+        dx = min_image(x[i, 0] - x_ref[i, 0], period) if relative else x[i, 0]
+        dy = x[i, 1] - x_ref[i, 1] if relative else x[i, 1]
         lo0 = min(lo0, dx)
         hi0 = max(hi0, dx)
         lo1 = min(lo1, dy)
@@ -64,8 +60,8 @@ def max_centred_displacement(x, x_ref, period):
     c1 = 0.5 * (lo1 + hi1)
     m = 0.0
     for i in range(n):
-        dx = min_image(x[i, 0] - x_ref[i, 0], period) - c0
-        dy = x[i, 1] - x_ref[i, 1] - c1
+        dx = (min_image(x[i, 0] - x_ref[i, 0], period) if relative else x[i, 0]) - c0
+        dy = (x[i, 1] - x_ref[i, 1] if relative else x[i, 1]) - c1
         d2 = dx * dx + dy * dy
         if d2 > m:
             m = d2
@@ -73,30 +69,22 @@ def max_centred_displacement(x, x_ref, period):
 
 
 @njit(cache=True)
+def max_centred_displacement(x, x_ref, period):
+    """Largest distance (µm) of any point's displacement since ``x_ref`` (minimum image in x)
+    from one common translation c, the centre of the displacements' bounding box.
+
+    Two points approach each other by at most twice this, whatever c: ``|d_i - d_j| <=
+    |d_i - c| + |d_j - c|``.  When everything slides (a workpiece at v over a still base),
+    it is half the largest displacement."""
+    return _centred_radius(x, x_ref, period, True)
+
+
+@njit(cache=True)
 def max_centred_speed(v):
     """Largest distance (µm/µs) of any point's velocity from one common velocity, the centre
     of the velocities' bounding box: over a step of h, two points drifting at these
     velocities approach each other by at most twice this times h."""
-    n = v.shape[0]
-    if n == 0:
-        return 0.0
-    lo0 = hi0 = v[0, 0]
-    lo1 = hi1 = v[0, 1]
-    for i in range(1, n):
-        lo0 = min(lo0, v[i, 0])
-        hi0 = max(hi0, v[i, 0])
-        lo1 = min(lo1, v[i, 1])
-        hi1 = max(hi1, v[i, 1])
-    c0 = 0.5 * (lo0 + hi0)
-    c1 = 0.5 * (lo1 + hi1)
-    m = 0.0
-    for i in range(n):
-        dx = v[i, 0] - c0
-        dy = v[i, 1] - c1
-        d2 = dx * dx + dy * dy
-        if d2 > m:
-            m = d2
-    return np.sqrt(m)
+    return _centred_radius(v, v, 0.0, False)
 
 
 @njit(cache=True)
