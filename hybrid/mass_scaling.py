@@ -39,7 +39,8 @@ from hybrid.kernels.sparse_solve import dense_cholesky, drop_rows, lu_factors, l
 __all__ = ["BondMassScaling", "MAX_DROPPED_ROWS"]
 
 #: rows of broken bonds dropped from a factor of S before S is factorised anew: each costs a
-#: solve when its bond breaks and ``2 n_rows`` flops per kick (docs/physics.md section 2)
+#: solve when its bond breaks and ``2 n`` flops per kick, n the rows of S (docs/physics.md
+#: section 2)
 MAX_DROPPED_ROWS = 16
 
 
